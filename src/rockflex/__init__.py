@@ -1,0 +1,26 @@
+"""rockflex: seismic analysis of buildings that uplift — on a rocking foundation or a
+rocking podium — by the full modal model and its component-mode-synthesis surrogate.
+
+Conventions: SI units (m, s, kg, N, rad); records in g by default on input, m/s² inside;
+``θ > 0`` is rotation about the right pivot; ``u_s`` are floor displacements relative
+to the base (foundation) or cap beam (podium).
+"""
+from .buildings import Building, ModalProperties, modal_properties, uniform_building
+from .errors import InputError
+from .hybrid import HybridSystem, hybrid_system
+from .records import (Record, cycloidal_pulse, get_record, list_records, load as load_record,
+                      read_record, ricker, sine_pulse, suite_records)
+from .rocking import G, Foundation, Podium, RockingSystem
+from .simulate import Response, simulate
+from .systems import PRESETS, load_system, preset, system_from_dict, system_to_dict
+from .uplifted import UpliftedModes, uplifted_modes
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Building", "ModalProperties", "modal_properties", "uniform_building", "InputError",
+    "HybridSystem", "hybrid_system", "Record", "cycloidal_pulse", "get_record", "list_records",
+    "load_record", "read_record", "ricker", "sine_pulse", "suite_records", "G", "Foundation",
+    "Podium", "RockingSystem", "Response", "simulate", "PRESETS", "load_system", "preset",
+    "system_from_dict", "system_to_dict", "UpliftedModes", "uplifted_modes",
+]

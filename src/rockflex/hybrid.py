@@ -1,0 +1,167 @@
+"""A rocking system as a piecewise-linear hybrid system: all its numbers, no I/O.
+
+State ``x = [z, ż]`` with ``z = [θ, D_1 … D_k]`` (the paper's ``q_n = Γ_n D_n``; ``k``
+retained modes, ``k = N`` is the full model). Three linear phases share it:
+
+- *rest* (pivot ``s = 0``, Eq 1): ``θ = θ̇ = 0``; ``D̈_n + 2ζω_n Ḋ_n + ω_n² D_n = −ü_g``;
+- *rocking* about the right (``s = +1``) or left (``s = −1``) pivot (Eq 12 / Eq 23 in
+  the symmetric form of :meth:`~rockflex.rocking.RockingSystem.modal_matrices`):
+  ``M z̈ + C ż + K z + s M_r e_θ = −e ü_g``.
+
+Each phase is ``ẋ = A x + b_g ü_g(t) + s b_r`` with ``ü_g`` linear between samples, so it
+is advanced exactly in the eigenbasis of ``A`` (first-order hold, O(n) per step).
+
+Guards (functions that fire when they cross zero upwards): uplift ``±M_o − M_r`` at rest
+(Eq 15 / Eq 24); impact ``−s θ`` and overturning ``s θ − θ_ov`` while rocking. Resets:
+VVEL for the foundation (``Ḋ += a θ̇``, ``θ̇ = 0``, rest; Eq 18), restitution for the
+podium (``θ̇ ← r θ̇``, the pivot changes, ``Ḋ`` kept; Eq 21), with the podium returned
+to rest when ``|θ̇|`` after an impact is below ``rest_velocity`` (the end of a Zeno
+sequence of impacts).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .rocking import Podium, RockingSystem
+
+REST, ROCK = 0, 1
+VVEL, RESTITUTION = 0, 1
+
+ZENO_FRACTION = 1e-6
+"""The podium returns to rest after an impact that leaves ``|θ̇|`` below
+``ZENO_FRACTION · θ_ov · √(−p²)`` (a millionth of the angular velocity scale of a
+rocking excursion to θ_ov). Below it the remaining impacts form a geometric sequence
+(ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov."""
+
+CONDITION_LIMIT = 1e8
+"""Largest condition number of a phase's eigenbasis that is used as is."""
+
+# Output rows (linear functionals of x), in this order.
+OUT_THETA, OUT_THETA_DOT, OUT_ROOF, OUT_SHEAR, OUT_MO, OUT_POWER = range(6)
+
+
+@dataclass(eq=False)
+class HybridSystem:
+    """The numbers of a rocking system with ``modes`` retained modes.
+
+    Attributes (SI units)
+    ---------------------
+    system : the :class:`~rockflex.rocking.RockingSystem` it was made from
+    modes : k
+    M, C, K, e : rocking-phase matrices and load vector, ``(k+1, k+1)`` / ``(k+1,)``
+    A : (2, n, n) state matrices of the rest and rocking phases, ``n = 2(k+1)``
+    b_ground : (2, n) ground-acceleration input vectors
+    b_rock : (n,) the input of the constant ``M_r`` term (times the pivot ``s``)
+    outputs : (2, 6, n) rows giving θ, θ̇, roof displacement, base shear, M_o and
+        ``eᵀż`` (for the input power) from x in each phase; ``mo_ground`` the ü_g term
+        of M_o
+    """
+
+    system: RockingSystem
+    modes: int
+    rest_velocity: float | None = None
+    M: np.ndarray = field(init=False)
+    C: np.ndarray = field(init=False)
+    K: np.ndarray = field(init=False)
+    e: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        sysm = self.system
+        k = self.modes = sysm.check_modes(self.modes)
+        md = sysm.building.modes
+        self.M, self.C, self.K, self.e = sysm.modal_matrices(k)
+        n = 2 * (k + 1)
+        Minv = np.linalg.inv(self.M)
+        A = np.zeros((2, n, n))
+        bg = np.zeros((2, n))
+        # rocking phase
+        A[ROCK, : k + 1, k + 1:] = np.eye(k + 1)
+        A[ROCK, k + 1:, : k + 1] = -Minv @ self.K
+        A[ROCK, k + 1:, k + 1:] = -Minv @ self.C
+        bg[ROCK, k + 1:] = -Minv @ self.e
+        self.b_rock = np.zeros(n)
+        self.b_rock[k + 1:] = -Minv[:, 0] * sysm.resisting_moment
+        # rest phase: θ, θ̇ frozen; modes decoupled (Eq 1 in D coordinates)
+        w, z = md.frequencies[:k], sysm.building.damping
+        d = np.arange(1, k + 1)
+        A[REST, d, k + 1 + d] = 1.0
+        A[REST, k + 1 + d, d] = -(w**2)
+        A[REST, k + 1 + d, k + 1 + d] = -2.0 * z * w
+        bg[REST, k + 2:] = -1.0
+        self.A, self.b_ground = A, bg
+
+        psi = md.modal_vectors[:, :k]
+        self.roof_row = psi[-1]                                   # u_N = Σ Ψ_Nn D_n
+        self.shear_row = w**2 * md.effective_mass[:k]             # V_b = Σ ω² m* D
+        coupling = sysm.modal_coupling[:k]
+        out = np.zeros((2, 6, n))
+        for p in (REST, ROCK):
+            out[p, OUT_THETA, 0] = 1.0
+            out[p, OUT_THETA_DOT, k + 1] = 1.0
+            out[p, OUT_ROOF, 1:k + 1] = self.roof_row
+            out[p, OUT_SHEAR, 1:k + 1] = self.shear_row
+            # M_o = E_θ ü_g + Σ c_n D̈_n with D̈ from the rest phase (Eq 15 / Eq 24)
+            out[p, OUT_MO, 1:k + 1] = -coupling * w**2
+            out[p, OUT_MO, k + 2:] = -coupling * 2.0 * z * w
+            out[p, OUT_POWER, k + 1:] = self.e
+        self.outputs = out
+        self.mo_ground = sysm.excitation - coupling.sum()
+        self.lever = sysm.modal_lever[:k].copy()
+        self.impact = RESTITUTION if isinstance(sysm, Podium) else VVEL
+        self.restitution = float(sysm.restitution) if self.impact == RESTITUTION else 0.0
+        if self.rest_velocity is None:
+            self.rest_velocity = ZENO_FRACTION * sysm.overturning_angle * np.sqrt(-sysm.p2)
+        self.damping_diag = np.diag(self.C).copy()
+        self._eigen = None
+
+    @property
+    def state_size(self) -> int:
+        return 2 * (self.modes + 1)
+
+    def eigen(self):
+        """Eigen-decomposition of both phases: ``(lam, V, W, cond)`` with ``A = V Λ W``.
+
+        The rest phase is block diagonal (θ block zero; one 2×2 block per mode) and is
+        decomposed analytically; the rocking phase by LAPACK.
+        """
+        if self._eigen is None:
+            n, k = self.state_size, self.modes
+            lam = np.zeros((2, n), complex)
+            V = np.zeros((2, n, n), complex)
+            cond = np.ones(2)
+            # rest: θ and θ̇ have zero eigenvalues with unit eigenvectors
+            V[REST, 0, 0] = V[REST, k + 1, k + 1] = 1.0
+            md = self.system.building.modes
+            z = self.system.building.damping
+            for i in range(1, k + 1):
+                w = md.frequencies[i - 1]
+                root = np.sqrt(complex(z * z - 1.0))
+                l1, l2 = w * (-z + root), w * (-z - root)
+                lam[REST, i], lam[REST, k + 1 + i] = l1, l2
+                V[REST, i, i], V[REST, k + 1 + i, i] = 1.0, l1
+                V[REST, i, k + 1 + i], V[REST, k + 1 + i, k + 1 + i] = 1.0, l2
+            lr, Vr = np.linalg.eig(self.A[ROCK])
+            lam[ROCK], V[ROCK] = lr, Vr
+            # normalise columns, then measure conditioning
+            for p in (REST, ROCK):
+                V[p] /= np.linalg.norm(V[p], axis=0)
+                cond[p] = np.linalg.cond(V[p])
+            W = np.linalg.inv(V)
+            self._eigen = (lam, V, W, cond)
+        return self._eigen
+
+    def kinetic_energy(self, x) -> float:
+        zd = x[self.modes + 1:]
+        return 0.5 * float(zd @ self.M @ zd)
+
+    def potential_energy(self, x) -> float:
+        """Strain + gravity: ``½ zᵀKz + M_r |θ|`` (K holds ``−K_θ``) [J]."""
+        zz = x[: self.modes + 1]
+        return 0.5 * float(zz @ self.K @ zz) + self.system.resisting_moment * abs(float(zz[0]))
+
+
+def hybrid_system(system: RockingSystem, modes: int | None = None, **kw) -> HybridSystem:
+    """The :class:`HybridSystem` of ``system`` with ``modes`` modes (default all)."""
+    return HybridSystem(system, system.check_modes(modes), **kw)
