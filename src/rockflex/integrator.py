@@ -28,6 +28,9 @@ TIME_TOLERANCE = 1e-12
 GAUSS_NODES = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
 GAUSS_WEIGHTS = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
 
+ENERGY_PANEL_ANGLE = 0.5
+"""Largest |λ|·(panel width) of the energy quadrature."""
+
 # event kinds
 EV_UPLIFT, EV_IMPACT, EV_REST, EV_OVERTURN = 0, 1, 2, 3
 EVENT_NAMES = ("uplift", "impact", "rest", "overturn")
@@ -161,6 +164,8 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
     glo = g0
     if fresh or g0 > 0.0:
         # find a point where the guard is negative, scanning from the start
+        # (the largest such point of a geometric grid: closer to the start the guard is
+        # at the level of round-off and its sign means nothing)
         found = False
         t = tau
         for _ in range(48):
@@ -168,7 +173,6 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
             gt = _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
             if gt < 0.0:
                 lo, glo, found = t, gt, True
-            elif found:
                 break
         if not found:
             for j in range(1, 16):
@@ -241,21 +245,30 @@ def _to_modal(W, x, y):
 @njit(cache=True)
 def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, damp, nodes, weights, work):
     """∫ input power and ∫ damping power over (0, τ) by 4-point Gauss–Legendre on the
-    exact solution."""
+    exact solution, on panels short enough that the fastest mode turns by at most
+    ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
+    lam_max = 0.0
+    for i in range(lam.size):
+        if abs(lam[i]) > lam_max:
+            lam_max = abs(lam[i])
+    panels = int(lam_max * tau / ENERGY_PANEL_ANGLE) + 1
+    width = tau / panels
     w_in = 0.0
     w_d = 0.0
     nv = damp.size
-    for g in range(nodes.size):
-        t = 0.5 * tau * (1.0 + nodes[g])
-        _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
-        u = uc + slope * t
-        w_in += weights[g] * (-u * _dot_re(out_rows[5], work))
-        pd = 0.0
-        for i in range(1, nv):
-            v = _dot_re(Vvel[i], work)
-            pd += damp[i] * v * v
-        w_d += weights[g] * pd
-    return 0.5 * tau * w_in, 0.5 * tau * w_d
+    for pnl in range(panels):
+        left = pnl * width
+        for g in range(nodes.size):
+            t = left + 0.5 * width * (1.0 + nodes[g])
+            _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
+            u = uc + slope * t
+            w_in += 0.5 * width * weights[g] * (-u * _dot_re(out_rows[5], work))
+            pd = 0.0
+            for i in range(1, nv):
+                v = _dot_re(Vvel[i], work)
+                pd += damp[i] * v * v
+            w_d += 0.5 * width * weights[g] * pd
+    return w_in, w_d
 
 
 @njit(cache=True)

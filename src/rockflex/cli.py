@@ -1,0 +1,170 @@
+"""The ``rockflex`` command line: a thin shell over the Python API.
+
+Exit status 0 on success; 2 on bad input, with one line ``error: <field>: <what is
+wrong>`` on stderr and no traceback; 1 on an internal fault.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import click
+import typer
+
+from .errors import InputError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  rich_markup_mode=None,
+                  help="Seismic analysis of buildings on rocking foundations and rocking podiums.")
+
+
+def _console():
+    from rich.console import Console
+    return Console()
+
+
+def _system(spec: str):
+    from .systems import PRESETS, load_system
+    if spec not in PRESETS and not Path(spec).exists():
+        raise InputError("system", f"no such file or preset: {spec} (presets: {', '.join(PRESETS)})")
+    return load_system(spec)
+
+
+@app.command()
+def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
+          json_: bool = typer.Option(False, "--json", help="print JSON instead of a table")):
+    """Fixed-base and uplifted vibration properties of a rocking system."""
+    from .output import dumps, modes_summary
+    from .uplifted import uplifted_modes
+
+    s = _system(system)
+    up = uplifted_modes(s)
+    doc = modes_summary(s, up)
+    if json_:
+        print(dumps(doc))
+        return
+    from rich.table import Table
+    md = s.building.modes
+    table = Table(title=f"{s.building.kind} building, {s.building.stories} stories, on a {s.kind}")
+    for col in ("mode", "ω [rad/s]", "T [s]", "ω* [rad/s]", "T* [s]", "ω*/ω"):
+        table.add_column(col, justify="right")
+    for n in range(s.building.stories):
+        table.add_row(str(n + 1), f"{md.frequencies[n]:.4f}", f"{md.periods[n]:.4f}",
+                      f"{up.frequencies[n]:.4f}", f"{2 * 3.141592653589793 / up.frequencies[n]:.4f}",
+                      f"{up.ratios[n]:.4f}")
+    con = _console()
+    con.print(table)
+    r = doc["rocking"]
+    con.print(f"p² = {r['p2']:.6g} s⁻²   θ_ov = {r['overturning_angle']:.6g} rad   "
+              f"M_r = {r['resisting_moment']:.6g} N·m   rocking eigenvalue = {r['rocking_eigenvalue']:.6g} s⁻²")
+    if s.kind == "podium":
+        con.print(f"r = {r['restitution']:.6g}   α = {r['alpha']:.6g} rad   H/B = {s.aspect_ratio:.6g}")
+    else:
+        con.print(f"h*₁/B = {s.aspect_ratio:.6g}   m_t g B / I_θ = {s.resisting_moment / s.inertia:.6g} s⁻²")
+    con.print(f"secular equation vs eigenproblem: largest relative difference "
+              f"{up.max_relative_difference:.2e}")
+
+
+@app.command()
+def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
+             record: str = typer.Option(..., "--record", help="record file (.AT2, text) or name (see `rockflex records`)"),
+             scale: float = typer.Option(1.0, "--scale", help="factor on the record"),
+             units: str = typer.Option("g", "--units", help="record units: g or m/s2"),
+             dt: Optional[float] = typer.Option(None, "--dt", help="time step of a one-column record [s]"),
+             model: str = typer.Option("surrogate", "--model", help="full or surrogate"),
+             modes_: Optional[int] = typer.Option(None, "--modes", help="modes kept by the surrogate (default 1)"),
+             json_: bool = typer.Option(False, "--json", help="print JSON"),
+             out: Optional[Path] = typer.Option(None, "--out", help="time series file: .csv, .npz or .nc"),
+             plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg")):
+    """Time-history response of a rocking system to a ground motion."""
+    from . import records as rec
+    from .output import check_plot_path, check_series_path, dumps, plot_response, write_series
+    from .simulate import simulate as run
+
+    s = _system(system)
+    if out is not None:
+        check_series_path(out)
+    if plot is not None:
+        check_plot_path(plot)
+    if scale < 0 or scale != scale:
+        raise InputError("scale", f"must be a non-negative number, got {scale}")
+    ground = rec.load(record, units=units, dt=dt)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        resp = run(s, ground, model=model, modes=modes_, scale=scale, series=out is not None or plot is not None)
+    if out is not None:
+        write_series(resp, out)
+    if plot is not None:
+        plot_response(resp, plot)
+    doc = resp.summary()
+    doc["record"] = ground.name
+    doc["scale"] = scale
+    if json_:
+        print(dumps(doc))
+        return
+    con = _console()
+    con.print(f"{resp.model} model, {resp.modes} mode(s), record {ground.name} × {scale:g}")
+    con.print(f"θ_max = {resp.theta_max:.6g} rad (θ_ov = {s.overturning_angle:.6g})   "
+              f"roof displacement max = {resp.roof_displacement_max:.6g} m   "
+              f"base shear max = {resp.base_shear_max:.6g} N")
+    con.print(f"uplifts {resp.uplifts}, impacts {resp.impacts}, "
+              f"{'OVERTURNED at t = %.4f s' % resp.overturning_time if resp.overturned else 'no overturning'}; "
+              f"energy balance error {resp.energy_balance_error:.2e}")
+    for w in resp.warnings:
+        con.print(f"warning: {w}")
+
+
+@app.command()
+def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-field (default both)"),
+            json_: bool = typer.Option(False, "--json", help="print JSON")):
+    """The installed ground-motion suites (FEMA P695 far-field and near-field)."""
+    from .output import dumps
+    from .records import list_records
+
+    rows = list_records(suite)
+    if json_:
+        print(dumps(rows))
+        return
+    from rich.table import Table
+    table = Table(title="FEMA P695 records (also: \"El Centro\" = NF01a, \"Northridge\" = NF10a)")
+    for col in ("name", "suite", "event", "station", "component", "PGA [g]", "dt [s]", "npts"):
+        table.add_column(col)
+    for r in rows:
+        table.add_row(r["name"], r["suite"], r["event"], r["station"], str(r["component"]),
+                      f"{r['pga']:.3f}", f"{r['dt']:g}", str(r["npts"]))
+    _console().print(table)
+
+
+def main(argv=None) -> int:
+    """Entry point: runs the app, turning every error into one line; returns the exit
+    status (the console script passes it to ``sys.exit``)."""
+    try:
+        app(args=argv, standalone_mode=False)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return _exit(2)
+    except click.exceptions.Exit as exc:
+        return _exit(exc.exit_code)
+    except click.exceptions.Abort:
+        print("error: aborted", file=sys.stderr)
+        return _exit(1)
+    except click.ClickException as exc:
+        print(f"error: {exc.format_message()}", file=sys.stderr)
+        return _exit(2)
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return _exit(130)
+    except Exception as exc:  # an internal fault: one line, status 1
+        print(f"internal error: {exc.__class__.__name__}: {exc}", file=sys.stderr)
+        return _exit(1)
+    return _exit(0)
+
+
+def _exit(code: int) -> int:
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,175 @@
+"""Writing results: time series to CSV / NPZ / NetCDF, figures, JSON-ready summaries.
+
+Files are written to a temporary name beside the target and renamed when complete, so
+that a failed run never leaves a half-written file behind.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .simulate import Response
+from .uplifted import UpliftedModes
+
+SERIES_FORMATS = (".csv", ".npz", ".nc")
+
+
+@contextlib.contextmanager
+def atomic_path(path, suffix: str | None = None):
+    """Yield a temporary path in the target's folder; rename it to ``path`` on success."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError("out", f"folder does not exist: {folder}")
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=suffix or path.suffix)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def check_series_path(path) -> Path:
+    path = Path(path)
+    if path.suffix.lower() not in SERIES_FORMATS:
+        raise InputError("out", f"unknown format {path.suffix!r} (use {', '.join(SERIES_FORMATS)})")
+    if not (path.parent if str(path.parent) else Path(".")).is_dir():
+        raise InputError("out", f"folder does not exist: {path.parent}")
+    return path
+
+
+def check_plot_path(path) -> Path:
+    path = Path(path)
+    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise InputError("plot", f"unknown format {path.suffix!r} (use .png, .pdf or .svg)")
+    if not (path.parent if str(path.parent) else Path(".")).is_dir():
+        raise InputError("plot", f"folder does not exist: {path.parent}")
+    return path
+
+
+def series_columns(resp: Response) -> dict[str, np.ndarray]:
+    """The time series of a response as named columns (SI units)."""
+    cols = {"time": resp.time, "ground_acceleration": resp.ground_acceleration, "pivot": resp.pivot,
+            "theta": resp.theta, "theta_dot": resp.theta_dot, "roof_displacement": resp.roof_displacement,
+            "base_shear": resp.base_shear, "overturning_moment": resp.overturning_moment}
+    for n in range(resp.modes):
+        cols[f"D{n + 1}"] = resp.D[:, n]
+        cols[f"q{n + 1}"] = resp.q[:, n]
+        cols[f"base_shear_mode{n + 1}"] = resp.modal_base_shears[:, n]
+    u = resp.story_displacements
+    for i in range(u.shape[1]):
+        cols[f"u{i + 1}"] = u[:, i]
+    return cols
+
+
+def write_series(resp: Response, path) -> Path:
+    """Write the time series of ``resp`` to ``path`` (.csv, .npz or .nc)."""
+    path = check_series_path(path)
+    cols = series_columns(resp)
+    with atomic_path(path) as tmp:
+        suffix = path.suffix.lower()
+        if suffix == ".csv":
+            header = ",".join(cols)
+            np.savetxt(tmp, np.column_stack(list(cols.values())), delimiter=",", header=header,
+                       comments="", fmt="%.10e")
+        elif suffix == ".npz":
+            with open(tmp, "wb") as fh:
+                np.savez_compressed(fh, **cols)
+        else:
+            import xarray as xr
+            ds = xr.Dataset({k: ("time", v) for k, v in cols.items() if k != "time"},
+                            coords={"time": cols["time"]}, attrs={k: _attr(v) for k, v in resp.summary().items()})
+            ds.to_netcdf(tmp)
+    return path
+
+
+def _attr(v):
+    if v is None:
+        return "none"
+    if isinstance(v, bool):
+        return int(v)
+    if isinstance(v, list):
+        return "; ".join(map(str, v))
+    return v
+
+
+def plot_response(resp: Response, path, title: str = "") -> Path:
+    """θ(t), roof displacement and base shear, with the rocking intervals shaded."""
+    path = check_plot_path(path)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = resp.time
+    rocking = resp.pivot != 0
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    panels = [(resp.theta * 1e3, "θ [mrad]"), (resp.roof_displacement * 1e3, "roof displacement [mm]"),
+              (resp.base_shear / 1e3, "base shear [kN]")]
+    for ax, (y, label) in zip(axes, panels):
+        ax.plot(t, y, lw=0.8, color="C0")
+        ax.fill_between(t, 0, 1, where=rocking, color="C1", alpha=0.15, transform=ax.get_xaxis_transform(),
+                        step="post", label="rocking")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    theta_ov = resp.hybrid.system.overturning_angle * 1e3
+    if resp.theta_max > 0.5 * theta_ov * 1e-3:
+        for sgn in (-1, 1):
+            axes[0].axhline(sgn * theta_ov, color="C3", lw=0.8, ls="--", label="θ_ov" if sgn > 0 else None)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(title or f"{resp.model} model ({resp.modes} mode{'s' * (resp.modes > 1)}); "
+                      f"{resp.uplifts} uplifts, {resp.impacts} impacts"
+                      + ("; OVERTURNED" if resp.overturned else ""), fontsize=10)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=130, format=path.suffix[1:].lower())
+    plt.close(fig)
+    return path
+
+
+def modes_summary(system, up: UpliftedModes) -> dict:
+    """The ``rockflex modes --json`` document (DESIGN.md §3 keys)."""
+    rock = {"p2": system.p2, "overturning_angle": system.overturning_angle,
+            "resisting_moment": system.resisting_moment, "inertia": system.inertia,
+            "rocking_eigenvalue": up.rocking_eigenvalue, "aspect_ratio": system.aspect_ratio,
+            "critical_base_shear": system.critical_base_shear}
+    if system.kind == "podium":
+        rock.update(restitution=system.restitution, alpha=system.alpha, M_theta=system.M_theta,
+                    gamma=_finite(system.gamma), eta=_finite(system.eta), half_width=system.column_half_width,
+                    half_height=system.column_half_height)
+    else:
+        rock.update(total_mass=system.total_mass, L0=system.L0, half_width=system.half_width)
+    md = system.building.modes
+    return {
+        "system": {"base": system.kind, "building": system.building.kind, "stories": system.building.stories,
+                   "damping": system.building.damping},
+        "fixed": {"frequencies": md.frequencies.tolist(), "periods": md.periods.tolist(),
+                  "effective_mass": md.effective_mass.tolist(), "effective_height": md.effective_height.tolist()},
+        "uplifted": {"frequencies": up.frequencies.tolist(), "periods": (2 * np.pi / up.frequencies).tolist(),
+                     "ratios": up.ratios.tolist(), "eigen_frequencies": up.eigen_frequencies.tolist(),
+                     "max_relative_difference": up.max_relative_difference},
+        "rocking": rock,
+    }
+
+
+def _finite(x):
+    return float(x) if np.isfinite(x) else None
+
+
+def dumps(doc) -> str:
+    return json.dumps(doc, indent=2, default=_json_default, allow_nan=False)
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)
