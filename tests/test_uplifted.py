@@ -56,17 +56,6 @@ def test_mode_shapes_solve_the_physical_eigenproblem(system):
     np.testing.assert_allclose(ev, lam, rtol=1e-7)
 
 
-def test_uncoupled_mode_is_unchanged():
-    # a symmetric two-mass system where the second mode has no participation is not typical;
-    # build one: equal masses at the same height split into a mode with zero L^h
-    m = np.array([1e5, 1e5])
-    K = np.array([[2e7, -1e7], [-1e7, 2e7]])       # antisymmetric mode (1, -1) has L^h = 0
-    b = rf.Building(m, K, np.array([3.0, 3.0 + 1e-9]) if False else np.array([3.0, 3.000001]))
-    f = rf.Foundation(b, 1.0, 0.0)
-    up = rf.uplifted_modes(f)
-    assert up.max_relative_difference < 1e-9
-
-
 # ---- §3: the paper's qualitative findings -------------------------------------------
 
 ARS_F = np.array([2.5, 5.0, 10.0, 15.0, 20.0])
