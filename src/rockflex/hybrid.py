@@ -38,8 +38,7 @@ rocking excursion to θ_ov). Below it the remaining impacts form a geometric seq
 CONDITION_LIMIT = 1e8
 """Largest condition number of a phase's eigenbasis that is used as is."""
 
-# Output rows (linear functionals of x), in this order.
-OUT_THETA, OUT_THETA_DOT, OUT_ROOF, OUT_SHEAR, OUT_MO, OUT_POWER = range(6)
+from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT  # noqa: E402
 
 
 @dataclass(eq=False)

@@ -31,6 +31,9 @@ GAUSS_WEIGHTS = np.array([0.3478548451374538, 0.6521451548625461, 0.652145154862
 ENERGY_PANEL_ANGLE = 0.5
 """Largest |λ|·(panel width) of the energy quadrature."""
 
+# output rows of a phase (linear functionals of the state), in this order
+OUT_THETA, OUT_THETA_DOT, OUT_ROOF, OUT_SHEAR, OUT_MO, OUT_POWER = range(6)
+
 # event kinds
 EV_UPLIFT, EV_IMPACT, EV_REST, EV_OVERTURN = 0, 1, 2, 3
 EVENT_NAMES = ("uplift", "impact", "rest", "overturn")
@@ -117,38 +120,33 @@ def _guard_at(gk, tau, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, 
 
 @njit(cache=True)
 def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
-    """Bracketed root (Illinois false position, bisection guarded) of a guard with
-    g(lo) ≤ 0 < g(hi); returns a time at which the guard is ≥ 0, within TIME_TOLERANCE
-    of the crossing."""
-    side = 0
-    for _ in range(200):
+    """Root of a guard bracketed by g(lo) ≤ 0 < g(hi): Newton's method on the exact
+    solution, kept inside the bracket (bisection when a Newton step leaves it or
+    converges slowly). Returns a time within TIME_TOLERANCE of the crossing at which the
+    guard is ≥ 0 (the event has happened)."""
+    t = hi - ghi * (hi - lo) / (ghi - glo) if ghi != glo else 0.5 * (lo + hi)
+    if not (lo < t < hi):
+        t = 0.5 * (lo + hi)
+    step_old = hi - lo
+    for _ in range(100):
+        _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
+        u = uc + slope * t
+        g = _guard(gk, out_rows, work, u, mo_ground, m_r, theta_ov, sgn)
+        if g > 0.0:
+            hi, ghi = t, g
+        else:
+            lo, glo = t, g
         if hi - lo <= TIME_TOLERANCE:
             break
-        if glo != ghi:
-            mid = hi - ghi * (hi - lo) / (ghi - glo)
-        else:
-            mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi) or (hi - lo) < 64 * TIME_TOLERANCE * 0 + 0.0:
-            mid = 0.5 * (lo + hi)
-        gm = _guard_at(gk, mid, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
-        if gm > 0.0:
-            hi, ghi = mid, gm
-            if side == 1:
-                glo *= 0.5
-            side = 1
-        else:
-            lo, glo = mid, gm
-            if side == -1:
-                ghi *= 0.5
-            side = -1
-        # fall back to bisection when false position stalls
-        if _ % 8 == 7:
-            mid = 0.5 * (lo + hi)
-            gm = _guard_at(gk, mid, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
-            if gm > 0.0:
-                hi, ghi = mid, gm
-            else:
-                lo, glo = mid, gm
+        r = _guard_rate(gk, out_rows, lam, beta, gam, sgn, work, u, slope, mo_ground)
+        tn = t - g / r if r != 0.0 else lo - 1.0
+        if r != 0.0 and abs(tn - t) <= 0.25 * TIME_TOLERANCE:
+            # Newton has converged: step onto the event side of the crossing
+            return t if g > 0.0 else min(t + TIME_TOLERANCE, hi)
+        if not (lo < tn < hi) or abs(tn - t) > 0.5 * step_old:
+            tn = 0.5 * (lo + hi)                     # bisect
+        step_old = abs(tn - t)
+        t = tn
     return hi
 
 
@@ -162,6 +160,34 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
     g0 = _guard(gk, out_rows, y0, uc, mo_ground, m_r, theta_ov, sgn)
     lo = 0.0
     glo = g0
+    if fresh and g_end <= 0.0:
+        # a rocking phase that left θ = 0 cannot cross it again inside the step and be
+        # back on its own side at the end: past zero the linear phase runs away
+        return -1.0
+    if fresh and gk == 2:
+        # a rocking phase that starts with θ̇ away from zero (after a podium impact):
+        # θ ≈ θ̇₀t + θ̈₀t²/2 returns to zero near t_r = −2θ̇₀/θ̈₀; bracket around it
+        v0 = -_guard_rate(gk, out_rows, lam, beta, gam, sgn, y0, uc, slope, mo_ground)   # s·θ̇₀
+        a0 = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, y0, uc) * sgn                # s·θ̈₀
+        if v0 > 0.0 and a0 < 0.0:
+            t_r = -2.0 * v0 / a0
+            t_a = min(0.5 * t_r, 0.5 * tau)
+            g_a = _guard_at(gk, t_a, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
+            if g_a < 0.0:
+                t_b = min(1.5 * t_r, tau)
+                g_b = g_end if t_b == tau else _guard_at(gk, t_b, lam, beta, gam, sgn, y0, uc, slope, out_rows,
+                                                         mo_ground, m_r, theta_ov, work)
+                if g_b > 0.0:
+                    # first crossing in (t_a, t_b]: it is the only one unless the guard
+                    # turns back inside, which a check at the midpoint rules out
+                    t_m = 0.5 * (t_a + t_b)
+                    g_m = _guard_at(gk, t_m, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r,
+                                    theta_ov, work)
+                    if g_m > 0.0:
+                        return _locate(gk, t_a, g_a, t_m, g_m, lam, beta, gam, sgn, y0, uc, slope, out_rows,
+                                       mo_ground, m_r, theta_ov, work)
+                    return _locate(gk, t_m, g_m, t_b, g_b, lam, beta, gam, sgn, y0, uc, slope, out_rows,
+                                   mo_ground, m_r, theta_ov, work)
     if fresh or g0 > 0.0:
         # find a point where the guard is negative, scanning from the start
         # (the largest such point of a geometric grid: closer to the start the guard is
@@ -272,14 +298,72 @@ def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, 
 
 
 @njit(cache=True)
-def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_ground, m_r, theta_ov, k,
-        impact_kind, restitution, lever, rest_velocity, Mmat, damp, store, energy,
+def _fast_step(E, C0, C1, CC, sgn, y, u0, u1, out):
+    """out ← y after one nominal step (precomputed e^{λh} and input coefficients)."""
+    for i in range(y.size):
+        out[i] = E[i] * y[i] + C0[i] * u0 + C1[i] * u1 + sgn * CC[i]
+
+
+@njit(cache=True)
+def _fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, damp, work):
+    """∫ input power and ∫ damping power over one nominal step, at precomputed
+    quadrature nodes (times GT, weights GW)."""
+    w_in = 0.0
+    w_d = 0.0
+    nv = damp.size
+    for g in range(GW.size):
+        for i in range(y.size):
+            work[i] = EN[g, i] * y[i] + A0[g, i] * u0 + A1[g, i] * u1 + sgn * AC[g, i]
+        u = u0 + (u1 - u0) * (GT[g] / h)
+        pd = 0.0
+        for i in range(1, nv):
+            v = _dot_re(Vvel[i], work)
+            pd += damp[i] * v * v
+        w_in += GW[g] * (-u * _dot_re(power_row, work))
+        w_d += GW[g] * pd
+    return w_in, w_d
+
+
+@njit(cache=True)
+def _kinetic(x, Mmat, nk):
+    ke = 0.0
+    for a in range(nk):
+        for b in range(nk):
+            ke += 0.5 * x[nk + a] * Mmat[a, b] * x[nk + b]
+    return ke
+
+
+@njit(cache=True)
+def _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, t, kind, pivot, x):
+    ev_time[n_ev] = t
+    ev_kind[n_ev] = kind
+    ev_pivot[n_ev] = pivot
+    if ev_state.shape[0] > 1:          # states are kept only with the time series
+        ev_state[n_ev, :] = x
+    return n_ev + 1
+
+
+@njit(cache=True)
+def _hermite_may_cross(g0, r0, g1, r1, h):
+    """Can a guard that is ≤ 0 at both ends of a step of length h cross zero inside it?
+    Only with an interior maximum (rising at the start, falling at the end) high enough."""
+    if r0 <= 0.0 or r1 >= 0.0:
+        return False
+    return max(g0, g1) + 0.5 * h * (r0 - r1) > 0.0
+
+
+@njit(cache=True)
+def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam,
+        mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat, damp,
+        h0, E, C0, C1, CC, EN, A0, A1, AC, GT, GW, store, energy,
         series, series_phase, ev_time, ev_kind, ev_pivot, ev_state, nodes, weights):
     """Integrate one record. Returns (status, n_events, n_samples_done, peaks(3),
-    counts(2), overturned, energy terms(3: input work, damping, impact loss), final x).
+    counts(2), overturned, input work, damping work, impact loss, final x).
 
-    ``series`` (n_samples, n) complex receives y at each sample when ``store``;
-    ``series_phase`` the pivot s (0 rest) at each sample."""
+    ``E, C0, C1, CC`` (2, n): one step of the nominal length ``h0`` in each phase;
+    ``EN, A0, A1, AC`` (2, G, n) the same to the energy quadrature nodes at times
+    ``GT`` (G,) with weights ``GW`` (G,). ``series`` (n_samples, n) complex receives y
+    at each sample when ``store``; ``series_phase`` the pivot s (0 rest)."""
     n = lam.shape[1]
     nk = k + 1
     zero = np.zeros(n, dtype=np.complex128)
@@ -287,9 +371,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_ground, m_r, theta_o
     ynew = np.zeros(n, dtype=np.complex128)
     work = np.zeros(n, dtype=np.complex128)
     x = np.zeros(n)
-    xstart = np.zeros(n)
     peaks = np.zeros(3)
-    counts = np.zeros(2, dtype=np.int64)
+    counts = np.zeros(3, dtype=np.int64)   # uplifts, impacts, general (sub)steps
     w_in = 0.0
     w_d = 0.0
     loss = 0.0
@@ -297,143 +380,182 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_ground, m_r, theta_o
     cap = ev_time.size
     phase = 0          # 0 rest, 1 rock
     sgn = 0.0          # pivot
-    fresh = False      # current rocking phase started at θ = 0 and has not advanced yet
+    fresh = False      # the rocking phase started at θ = 0 at the current instant
+    lifted = False     # ... and it was started by an uplift (θ̇ = 0), so it may be a graze
     uplift_armed = True
     overturned = False
-    status = OK
     nsamp = time.size
-    # node-grid velocity rows (rows nk.. of V) per phase for damping power
-    Vvel0 = V[0, nk:, :]
-    Vvel1 = V[1, nk:, :]
+    Vvel = V[:, nk:, :]
+    # guard values and rates at the start of the current step (carried between steps)
+    mo_prev = mo_ground * accel[0]
+    dmo_prev = 0.0
+    th_prev = 0.0
+    thd_prev = 0.0
 
-    # immediate uplift at the very start (a record starting above the threshold)
-    mo0 = mo_ground * accel[0]
-    if abs(mo0) > m_r:
-        phase, sgn, fresh = 1, -np.sign(mo0), True
+    if abs(mo_prev) > m_r:                 # a record that starts above the threshold
+        phase, sgn, fresh, lifted = 1, -np.sign(mo_prev), True, True
         counts[0] += 1
-        if n_ev < cap:
-            ev_time[n_ev], ev_kind[n_ev], ev_pivot[n_ev] = time[0], 0, sgn
-            n_ev += 1
+        n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, time[0], EV_UPLIFT, sgn, x)
     if store:
         series[0, :] = y
         series_phase[0] = sgn
     done = 1
+    p = -1
+    rows, lam_p, beta_p, gam = outputs[0], lam[0], beta[0], zero
+    E_p, C0_p, C1_p, CC_p = E[0], C0[0], C1[0], CC[0]
+    EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[0], A0[0], A1[0], AC[0], Vvel[0]
+    mo_rate_p = mo_rate_row[0]
     for j in range(nsamp - 1):
         t0 = time[j]
         h = time[j + 1] - t0
-        slope = (accel[j + 1] - accel[j]) / h
+        u0 = accel[j]
+        u1 = accel[j + 1]
+        slope = (u1 - u0) / h
+        # a nominal step, to the precision of the time stamps themselves
+        nominal = abs(h - h0) <= 1e-12 * h0 + 8.0 * 2.220446049250313e-16 * abs(time[j + 1])
         tc = 0.0                       # time into the step
         while True:
+            if phase != p:
+                # views of the phase's arrays, taken only when the phase changes (taking a
+                # view costs reference counting: too much for every step)
+                p = phase
+                rows, lam_p, beta_p = outputs[p], lam[p], beta[p]
+                gam = gam_rock if p == 1 else zero
+                E_p, C0_p, C1_p, CC_p = E[p], C0[p], C1[p], CC[p]
+                EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p], A0[p], A1[p], AC[p], Vvel[p]
+                mo_rate_p = mo_rate_row[0]
+            # ---- fast path: a whole nominal step that starts no phase ------------
+            if tc == 0.0 and nominal and not fresh:
+                _fast_step(E_p, C0_p, C1_p, CC_p, sgn, y, u0, u1, ynew)
+                suspect = -1
+                if p == 0:
+                    mo1 = _dot_re(rows[OUT_MO], ynew) + mo_ground * u1
+                    dmo1 = (_dot_re(mo_rate_p, ynew) + mo_rate_beta[0] * u1
+                            + mo_ground * slope)
+                    if uplift_armed:
+                        if (mo1 - m_r > 0.0 or -mo1 - m_r > 0.0
+                                or _hermite_may_cross(mo_prev - m_r, dmo_prev, mo1 - m_r, dmo1, h)
+                                or _hermite_may_cross(-mo_prev - m_r, -dmo_prev, -mo1 - m_r, -dmo1, h)):
+                            suspect = 1
+                    elif mo1 - m_r < 0.0 and -mo1 - m_r < 0.0:
+                        uplift_armed = True
+                else:
+                    th1 = _dot_re(rows[OUT_THETA], ynew)
+                    thd1 = _dot_re(rows[OUT_THETA_DOT], ynew)
+                    if (-sgn * th1 > 0.0 or sgn * th1 - theta_ov > 0.0
+                            or _hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)
+                            or _hermite_may_cross(sgn * th_prev - theta_ov, sgn * thd_prev, sgn * th1 - theta_ov,
+                                                  sgn * thd1, h)):
+                        suspect = 1
+                if suspect < 0:
+                    if energy:
+                        a_, b_ = _fast_energy(EN_p, A0_p, A1_p, AC_p, GT, GW, sgn, y, u0, u1, h,
+                                              rows[OUT_POWER], Vvel_p, damp, work)
+                        w_in += a_
+                        w_d += b_
+                    for i in range(n):
+                        y[i] = ynew[i]
+                    if p == 0:
+                        mo_prev, dmo_prev = mo1, dmo1
+                    else:
+                        th_prev, thd_prev = th1, thd1
+                    break
+            # ---- general path: from tc to the end of the step, guards located ----
+            counts[2] += 1
             tau = h - tc
-            uc = accel[j] + slope * tc
-            p = phase
-            gam = gam_rock if p == 1 else zero
-            _advance(lam[p], beta[p], gam, sgn, y, tau, uc, slope, ynew)
-            u1 = accel[j + 1]
-            # earliest guard crossing in (0, τ]
+            uc = u0 + slope * tc
+            _advance(lam_p, beta_p, gam, sgn, y, tau, uc, slope, ynew)
             t_ev = -1.0
             g_ev = -1
             if p == 0:
-                for gk in range(2):
-                    if not uplift_armed:
-                        break
-                    g_end = _guard(gk, outputs[p], ynew, u1, mo_ground, m_r, theta_ov, sgn)
-                    tt = _first_crossing(gk, tau, g_end, False, lam[p], beta[p], gam, sgn, y, uc, slope,
-                                         outputs[p], mo_ground, m_r, theta_ov, work)
-                    if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
-                        t_ev, g_ev = tt, gk
-                if not uplift_armed:
+                if uplift_armed:
+                    for gk in range(2):
+                        g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
+                        tt = _first_crossing(gk, tau, g_end, False, lam_p, beta_p, gam, sgn, y, uc, slope,
+                                             rows, mo_ground, m_r, theta_ov, work)
+                        if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
+                            t_ev, g_ev = tt, gk
+                else:
                     # re-arm once both uplift guards are below zero at the end of the step
-                    if (_guard(0, outputs[p], ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0 and
-                            _guard(1, outputs[p], ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0):
+                    if (_guard(0, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0 and
+                            _guard(1, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0):
                         uplift_armed = True
             else:
                 for gk in range(2, 4):
-                    g_end = _guard(gk, outputs[p], ynew, u1, mo_ground, m_r, theta_ov, sgn)
-                    tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam[p], beta[p], gam, sgn, y, uc,
-                                         slope, outputs[p], mo_ground, m_r, theta_ov, work)
+                    g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
+                    tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam_p, beta_p, gam, sgn, y, uc,
+                                         slope, rows, mo_ground, m_r, theta_ov, work)
                     if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
                         t_ev, g_ev = tt, gk
-                if fresh and g_ev != 2:
-                    # a rocking phase that never lifts θ off zero in this step was a graze:
-                    # the uplift did not happen (DESIGN.md §1 note 12)
-                    th_end = _dot_re(outputs[p][0], ynew)
-                    if sgn * th_end <= 0.0 and g_ev < 0:
-                        _to_state(V[p], y, x)
-                        phase, sgn, fresh, uplift_armed = 0, 0.0, False, False
-                        counts[0] -= 1
-                        n_ev -= 1
-                        _to_modal(W[0], x, y)
-                        continue
+                if fresh and lifted and g_ev < 0 and sgn * _dot_re(rows[OUT_THETA], ynew) <= 0.0:
+                    # an uplift whose rocking never takes θ off zero was a graze: it did
+                    # not happen (DESIGN.md §1 note 12); wait for M_o to fall back first
+                    _to_state(V[p], y, x)
+                    phase, sgn, fresh, uplift_armed = 0, 0.0, False, False
+                    counts[0] -= 1
+                    n_ev -= 1
+                    _to_modal(W[0], x, y)
+                    continue
             if t_ev < 0.0:
                 if energy:
-                    a, b = _energy_quadrature(lam[p], beta[p], gam, sgn, y, tau, uc, slope, outputs[p],
-                                              Vvel1 if p == 1 else Vvel0, damp, nodes, weights, work)
-                    w_in += a
-                    w_d += b
+                    a_, b_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, tau, uc, slope, rows,
+                                                Vvel_p, damp, nodes, weights, work)
+                    w_in += a_
+                    w_d += b_
                 for i in range(n):
                     y[i] = ynew[i]
                 fresh = False
+                if p == 0:
+                    mo_prev = _guard(0, rows, y, u1, mo_ground, m_r, theta_ov, sgn) + m_r
+                    dmo_prev = _dot_re(mo_rate_p, y) + mo_rate_beta[0] * u1 + mo_ground * slope
+                else:
+                    th_prev = _dot_re(rows[OUT_THETA], y)
+                    thd_prev = _dot_re(rows[OUT_THETA_DOT], y)
                 break
-            # advance to the event
+            # ---- advance to the event and apply its reset -------------------------
             if energy:
-                a, b = _energy_quadrature(lam[p], beta[p], gam, sgn, y, t_ev, uc, slope, outputs[p],
-                                          Vvel1 if p == 1 else Vvel0, damp, nodes, weights, work)
-                w_in += a
-                w_d += b
-            _advance(lam[p], beta[p], gam, sgn, y, t_ev, uc, slope, ynew)
+                a_, b_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, rows,
+                                            Vvel_p, damp, nodes, weights, work)
+                w_in += a_
+                w_d += b_
+            _advance(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, ynew)
             _to_state(V[p], ynew, x)
             tc += t_ev
             te = t0 + tc
             fresh = False
-            ue = accel[j] + slope * tc
-            # peaks at the event instant (positions are continuous through resets)
-            th = x[0]
-            if g_ev == 3:
-                th = sgn * theta_ov
+            ue = u0 + slope * tc
+            th = sgn * theta_ov if g_ev == 3 else x[0]
             if abs(th) > peaks[0]:
                 peaks[0] = abs(th)
-            roof = _dot_re(outputs[p][2], ynew)
+            roof = _dot_re(rows[OUT_ROOF], ynew)
             if abs(roof) > peaks[1]:
                 peaks[1] = abs(roof)
-            vb = _dot_re(outputs[p][3], ynew)
+            vb = _dot_re(rows[OUT_SHEAR], ynew)
             if abs(vb) > peaks[2]:
                 peaks[2] = abs(vb)
-            if n_ev >= cap:
-                status = EVENTS_FULL
-                return status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
+            if n_ev + 3 > cap:
+                return EVENTS_FULL, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
             if g_ev <= 1:
-                # uplift: about the left pivot when M_o > 0 (gk 0), right when M_o < 0
+                # uplift: about the left pivot when M_o > 0 (guard 0), right when M_o < 0
                 sgn = -1.0 if g_ev == 0 else 1.0
-                phase, fresh = 1, True
+                phase, fresh, lifted = 1, True, True
                 counts[0] += 1
-                ev_time[n_ev], ev_kind[n_ev], ev_pivot[n_ev] = te, 0, sgn
-                ev_state[n_ev, :] = x
-                n_ev += 1
                 x[0] = 0.0
                 x[nk] = 0.0
+                n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_UPLIFT, sgn, x)
                 _to_modal(W[1], x, y)
                 continue
             if g_ev == 3:
                 overturned = True
-                ev_time[n_ev], ev_kind[n_ev], ev_pivot[n_ev] = te, 3, sgn
-                ev_state[n_ev, :] = x
-                n_ev += 1
-                if energy:
-                    # energy at the overturning instant is evaluated by the caller from x
-                    pass
-                return status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
-            # impact
+                x[0] = sgn * theta_ov
+                n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_OVERTURN, sgn, x)
+                return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
+            # impact at θ = 0
             counts[1] += 1
-            ke_before = 0.0
-            for a_ in range(nk):
-                for b_ in range(nk):
-                    ke_before += 0.5 * x[nk + a_] * Mmat[a_, b_] * x[nk + b_]
+            ke_before = _kinetic(x, Mmat, nk)
             thd = x[nk]
             x[0] = 0.0
-            ev_time[n_ev], ev_kind[n_ev], ev_pivot[n_ev] = te, 1, sgn
-            ev_state[n_ev, :] = x
-            n_ev += 1
+            n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_IMPACT, sgn, x)
             if impact_kind == 0:
                 for i in range(k):                     # VVEL, Eq 18
                     x[nk + 1 + i] += lever[i] * thd
@@ -444,45 +566,39 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_ground, m_r, theta_o
                 to_rest = abs(x[nk]) < rest_velocity
                 if to_rest:
                     x[nk] = 0.0
-            ke_after = 0.0
-            for a_ in range(nk):
-                for b_ in range(nk):
-                    ke_after += 0.5 * x[nk + a_] * Mmat[a_, b_] * x[nk + b_]
-            loss += ke_before - ke_after
+            loss += ke_before - _kinetic(x, Mmat, nk)
             if not to_rest:
                 sgn = -sgn
-                phase, fresh = 1, True
+                phase, fresh, lifted = 1, True, False
                 _to_modal(W[1], x, y)
                 continue
-            if n_ev < cap:
-                ev_time[n_ev], ev_kind[n_ev], ev_pivot[n_ev] = te, 2, 0.0
-                ev_state[n_ev, :] = x
-                n_ev += 1
+            n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_REST, 0.0, x)
             phase, sgn = 0, 0.0
             uplift_armed = True
             _to_modal(W[0], x, y)
             # uplift check at once (DESIGN.md §1 note 9)
-            mo = _dot_re(outputs[0][4], y) + mo_ground * ue
+            mo = _dot_re(outputs[0][OUT_MO], y) + mo_ground * ue
             if abs(mo) > m_r:
-                if n_ev >= cap:
-                    status = EVENTS_FULL
-                    return status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
                 sgn = -np.sign(mo)
-                phase, fresh = 1, True
+                phase, fresh, lifted = 1, True, True
                 counts[0] += 1
-                ev_time[n_ev], ev_kind[n_ev], ev_pivot[n_ev] = te, 0, sgn
-                ev_state[n_ev, :] = x
-                n_ev += 1
+                n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_UPLIFT, sgn, x)
                 _to_modal(W[1], x, y)
         # sample j+1
-        p = phase
-        th = _dot_re(outputs[p][0], y)
-        if abs(th) > peaks[0]:
-            peaks[0] = abs(th)
-        roof = _dot_re(outputs[p][2], y)
+        if phase != p:
+            p = phase
+            rows, lam_p, beta_p = outputs[p], lam[p], beta[p]
+            gam = gam_rock if p == 1 else zero
+            E_p, C0_p, C1_p, CC_p = E[p], C0[p], C1[p], CC[p]
+            EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p], A0[p], A1[p], AC[p], Vvel[p]
+        if p == 1:
+            th = _dot_re(rows[OUT_THETA], y)
+            if abs(th) > peaks[0]:
+                peaks[0] = abs(th)
+        roof = _dot_re(rows[OUT_ROOF], y)
         if abs(roof) > peaks[1]:
             peaks[1] = abs(roof)
-        vb = _dot_re(outputs[p][3], y)
+        vb = _dot_re(rows[OUT_SHEAR], y)
         if abs(vb) > peaks[2]:
             peaks[2] = abs(vb)
         if store:
@@ -490,4 +606,62 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_ground, m_r, theta_o
             series_phase[j + 1] = sgn
         done = j + 2
     _to_state(V[phase], y, x)
-    return status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
+    return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
+
+
+# ---- coefficients of the nominal step (numpy, once per run) ----------------------------
+
+def phi12(z):
+    """Vectorized φ₁(z), φ₂(z) (series near 0)."""
+    z = np.asarray(z, dtype=complex)
+    p1 = np.empty_like(z)
+    p2 = np.empty_like(z)
+    small = np.abs(z) < 0.25
+    zs = z[small]
+    term = np.ones_like(zs)
+    a1 = np.zeros_like(zs)
+    a2 = np.zeros_like(zs)
+    for m in range(14):
+        a1 += term / (m + 1.0)
+        a2 += term / ((m + 1.0) * (m + 2.0))
+        term = term * zs / (m + 1.0)
+    p1[small], p2[small] = a1, a2
+    zl = z[~small]
+    ez = np.exp(zl)
+    p1[~small] = (ez - 1.0) / zl
+    p2[~small] = (ez - 1.0 - zl) / (zl * zl)
+    return p1, p2
+
+
+def propagation_coefficients(lam, beta, gam, times, h):
+    """For each time t in ``times`` within a step of length h, the coefficients of
+    ``y(t) = E y_0 + A0 u_0 + A1 u_1 + s AC`` (``u_0, u_1`` the ground acceleration at
+    the step's ends). Shapes (len(times), n)."""
+    t = np.asarray(times, float)[:, None]
+    z = lam[None, :] * t
+    p1, p2 = phi12(z)
+    E = np.exp(z)
+    A1 = beta * t * t * p2 / h
+    A0 = beta * t * p1 - A1
+    AC = gam * t * p1
+    return E, A0, A1, AC
+
+
+def nominal_step(lam, beta, gam, h):
+    """``E, C0, C1, CC`` (2, n) for one step of length h in each phase, and the energy
+    quadrature nodes ``EN, A0, A1, AC`` (2, G, n), ``GT`` (G,), ``GW`` (G,)."""
+    n = lam.shape[1]
+    E = np.zeros((2, n), complex)
+    C0, C1, CC = np.zeros_like(E), np.zeros_like(E), np.zeros_like(E)
+    lam_max = np.abs(lam).max()
+    panels = int(lam_max * h / ENERGY_PANEL_ANGLE) + 1
+    width = h / panels
+    GT = (np.arange(panels)[:, None] * width + 0.5 * width * (1.0 + GAUSS_NODES[None, :])).ravel()
+    GW = np.tile(0.5 * width * GAUSS_WEIGHTS, panels)
+    EN = np.zeros((2, GT.size, n), complex)
+    A0n, A1n, ACn = np.zeros_like(EN), np.zeros_like(EN), np.zeros_like(EN)
+    for p in range(2):
+        e, a0, a1, ac = propagation_coefficients(lam[p], beta[p], gam[p], [h], h)
+        E[p], C0[p], C1[p], CC[p] = e[0], a0[0], a1[0], ac[0]
+        EN[p], A0n[p], A1n[p], ACn[p] = propagation_coefficients(lam[p], beta[p], gam[p], GT, h)
+    return E, C0, C1, CC, EN, A0n, A1n, ACn, GT, GW
