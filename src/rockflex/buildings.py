@@ -141,10 +141,7 @@ class Building:
             raise InputError("building.heights", f"expected {n} heights (one per floor), got {h.size}")
         if h[0] <= 0.0 or np.any(np.diff(h) <= 0.0):
             raise InputError("building.heights", "heights must be positive and strictly increasing")
-        try:
-            k = np.array(self.stiffness, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError("building.stiffness", "must be an N×N matrix of numbers") from None
+        k = _matrix("building.stiffness", self.stiffness)
         if k.shape != (n, n):
             raise InputError("building.stiffness", f"must be {n}×{n} (one row per floor), got shape {k.shape}")
         if not np.all(np.isfinite(k)):
@@ -281,12 +278,10 @@ def uniform_building(kind: str, stories: int, period: float, *, story_height: fl
 # ----------------------------------------------------------------------------------
 
 def _number(field: str, value) -> float:
-    if isinstance(value, bool):
+    """A finite real number; JSON strings and booleans are not numbers."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InputError(field, f"must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(field, f"must be a number, got {value!r}") from None
+    x = float(value)
     if not np.isfinite(x):
         raise InputError(field, f"must be finite, got {value!r}")
     return x
@@ -307,12 +302,36 @@ def _integer(field: str, value) -> int:
 
 
 def _vector(field: str, value) -> np.ndarray:
-    try:
-        v = np.array(value, dtype=float).reshape(-1) if np.ndim(value) <= 1 else None
-    except (TypeError, ValueError):
-        raise InputError(field, "must be a list of numbers") from None
+    """A flat list of finite numbers (a numpy array is welcome)."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
+        v = value.astype(float).reshape(-1) if value.ndim <= 1 else None
+    elif isinstance(value, (list, tuple)):
+        v = np.array([_entry(field, x, i) for i, x in enumerate(value)], dtype=float)
+    else:
+        raise InputError(field, f"must be a list of numbers, got {value!r}")
     if v is None:
         raise InputError(field, "must be a flat list of numbers")
     if not np.all(np.isfinite(v)):
         raise InputError(field, "must contain finite numbers")
     return v
+
+
+def _entry(field: str, value, *index) -> float:
+    where = "][".join(str(i) for i in index)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(field, f"entry [{where}] must be a number, got {value!r}")
+    if not np.isfinite(value):
+        raise InputError(field, f"entry [{where}] must be finite, got {value!r}")
+    return float(value)
+
+
+def _matrix(field: str, value) -> np.ndarray:
+    """A 2-D array of finite numbers from nested lists (or a numpy array)."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
+        return value.astype(float)
+    if not isinstance(value, (list, tuple)) or not all(isinstance(r, (list, tuple, np.ndarray)) for r in value):
+        raise InputError(field, "must be an N×N matrix (a list of rows of numbers)")
+    rows = [[_entry(field, x, i, j) for j, x in enumerate(r)] for i, r in enumerate(value)]
+    if len({len(r) for r in rows}) > 1:
+        raise InputError(field, "rows must all have the same length")
+    return np.array(rows, dtype=float)

@@ -9,8 +9,12 @@ import sys
 from pathlib import Path
 from typing import Optional
 
-import click
 import typer
+
+try:                                   # typer ≥ 0.22 carries its own copy of click
+    from typer._click import exceptions as _click_exc
+except ImportError:                    # pragma: no cover - older typer uses click itself
+    from click import exceptions as _click_exc
 
 from .errors import InputError
 
@@ -47,8 +51,9 @@ def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or p
     from rich.table import Table
     md = s.building.modes
     table = Table(title=f"{s.building.kind} building, {s.building.stories} stories, on a {s.kind}")
+    from rich.markup import escape
     for col in ("mode", "ω [rad/s]", "T [s]", "ω* [rad/s]", "T* [s]", "ω*/ω"):
-        table.add_column(col, justify="right")
+        table.add_column(escape(col), justify="right")
     for n in range(s.building.stories):
         table.add_row(str(n + 1), f"{md.frequencies[n]:.4f}", f"{md.periods[n]:.4f}",
                       f"{up.frequencies[n]:.4f}", f"{2 * 3.141592653589793 / up.frequencies[n]:.4f}",
@@ -129,8 +134,9 @@ def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-
         return
     from rich.table import Table
     table = Table(title="FEMA P695 records (also: \"El Centro\" = NF01a, \"Northridge\" = NF10a)")
+    from rich.markup import escape
     for col in ("name", "suite", "event", "station", "component", "PGA [g]", "dt [s]", "npts"):
-        table.add_column(col)
+        table.add_column(escape(col))
     for r in rows:
         table.add_row(r["name"], r["suite"], r["event"], r["station"], str(r["component"]),
                       f"{r['pga']:.3f}", f"{r['dt']:g}", str(r["npts"]))
@@ -145,12 +151,15 @@ def main(argv=None) -> int:
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return _exit(2)
-    except click.exceptions.Exit as exc:
+    except typer.Exit as exc:
         return _exit(exc.exit_code)
-    except click.exceptions.Abort:
+    except typer.Abort:
         print("error: aborted", file=sys.stderr)
         return _exit(1)
-    except click.ClickException as exc:
+    except _click_exc.NoArgsIsHelpError as exc:
+        print(exc.ctx.get_help() if getattr(exc, "ctx", None) else str(exc))
+        return _exit(2)
+    except _click_exc.ClickException as exc:
         print(f"error: {exc.format_message()}", file=sys.stderr)
         return _exit(2)
     except KeyboardInterrupt:

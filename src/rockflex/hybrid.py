@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1
@@ -38,7 +39,6 @@ rocking excursion to θ_ov). Below it the remaining impacts form a geometric seq
 CONDITION_LIMIT = 1e8
 """Largest condition number of a phase's eigenbasis that is used as is."""
 
-from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT  # noqa: E402
 
 
 @dataclass(eq=False)
@@ -114,6 +114,8 @@ class HybridSystem:
             self.rest_velocity = ZENO_FRACTION * sysm.overturning_angle * np.sqrt(-sysm.p2)
         self.damping_diag = np.diag(self.C).copy()
         self._eigen = None
+        self._kernel = None
+        self._steps = {}
 
     @property
     def state_size(self) -> int:
@@ -150,6 +152,41 @@ class HybridSystem:
             W = np.linalg.inv(V)
             self._eigen = (lam, V, W, cond)
         return self._eigen
+
+    @property
+    def notes(self) -> list[str]:
+        """Numerical warnings about this system (ill-conditioned eigenbasis)."""
+        cond = self.eigen()[3]
+        if cond.max() > CONDITION_LIMIT:
+            return [f"eigenbasis of the {'rocking' if cond[ROCK] > CONDITION_LIMIT else 'rest'} phase is "
+                    f"ill-conditioned (cond {cond.max():.2e}); events may lose digits"]
+        return []
+
+    def kernel_arrays(self):
+        """The arrays the integrator takes, in the eigenbasis (computed once)."""
+        if self._kernel is None:
+            lam, V, W, cond = self.eigen()
+            beta = np.einsum("pij,pj->pi", W, self.b_ground)
+            gam = np.zeros_like(beta)
+            gam[ROCK] = W[ROCK] @ self.b_rock
+            outputs = np.einsum("pri,pij->prj", self.outputs.astype(complex), V)
+            # rate of M_o at rest: Re(o∘λ · y) + Re(o·β) ü_g (+ the ü_g term's slope)
+            mo = outputs[:, OUT_MO, :]
+            mo_rate_row = mo * lam
+            mo_rate_beta = np.einsum("pi,pi->p", mo, beta).real
+            mo_rate_gam = np.einsum("pi,pi->p", mo, gam).real
+            self._kernel = (lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
+                            mo_rate_beta, mo_rate_gam)
+        return self._kernel
+
+    def nominal_step(self, h: float):
+        """Propagation coefficients of one step of length h [s] (cached per h)."""
+        if h not in self._steps:
+            lam, _, _, beta, gam_rock, *_ = self.kernel_arrays()
+            gam = np.zeros_like(beta)
+            gam[ROCK] = gam_rock
+            self._steps[h] = nominal_step(lam, beta, gam, h)
+        return self._steps[h]
 
     def kinetic_energy(self, x) -> float:
         zd = x[self.modes + 1:]

@@ -19,6 +19,8 @@ start, so that the phase start is never taken for a crossing and time always adv
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -42,21 +44,23 @@ EVENT_NAMES = ("uplift", "impact", "rest", "overturn")
 OK, EVENTS_FULL = 0, 1
 
 
+_INV_FACT1 = np.array([1.0 / math.factorial(m + 1) for m in range(13)])   # φ₁ = Σ zᵐ/(m+1)!
+_INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(13)])   # φ₂ = Σ zᵐ/(m+2)!
+
+
 @njit(cache=True, inline="always")
-def _phi(z):
-    """φ₁(z), φ₂(z) without cancellation near z = 0."""
+def _phi(z, ez):
+    """φ₁(z), φ₂(z) given eᶻ, without cancellation near z = 0 (Horner series there)."""
     if abs(z) < 0.25:
-        p1 = 0j
-        p2 = 0j
-        term = 1.0 + 0j         # z^m / m!
-        fact1 = 1.0             # (m+1)
-        for m in range(14):
-            p1 += term / (m + 1.0)
-            p2 += term / ((m + 1.0) * (m + 2.0))
-            term *= z / (m + 1.0)
+        p1 = complex(_INV_FACT1[12])
+        p2 = complex(_INV_FACT2[12])
+        for m in range(11, -1, -1):
+            p1 = p1 * z + _INV_FACT1[m]
+            p2 = p2 * z + _INV_FACT2[m]
         return p1, p2
-    ez = np.exp(z)
-    return (ez - 1.0) / z, (ez - 1.0 - z) / (z * z)
+    iz = 1.0 / z
+    p1 = (ez - 1.0) * iz
+    return p1, (p1 - 1.0) * iz
 
 
 @njit(cache=True)
@@ -64,8 +68,9 @@ def _advance(lam, beta, gam, sgn, y0, tau, uc, slope, out):
     """out ← y(τ) from y0 (see module docstring)."""
     for i in range(lam.size):
         z = lam[i] * tau
-        p1, p2 = _phi(z)
-        out[i] = np.exp(z) * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
+        ez = np.exp(z)
+        p1, p2 = _phi(z, ez)
+        out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
 
 
 @njit(cache=True)

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import integrator
 from .errors import InputError
-from .hybrid import CONDITION_LIMIT, ROCK, HybridSystem
+from .hybrid import ROCK, HybridSystem
 from .records import Record
 from .rocking import RockingSystem
 
@@ -212,24 +212,14 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
 def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", series: bool = True,
                energy: bool = True) -> Response:
     """Run the integrator on a prepared :class:`HybridSystem` (sweeps reuse one)."""
-    lam, V, W, cond = hs.eigen()
-    notes = []
-    if cond.max() > CONDITION_LIMIT:
-        msg = f"eigenbasis of the rocking phase is ill-conditioned (cond {cond.max():.2e})"
-        notes.append(msg)
+    notes = list(hs.notes)
+    for msg in notes:
         warnings.warn(msg, NumericalWarning, stacklevel=3)
-    beta = np.einsum("pij,pj->pi", W, hs.b_ground)
-    gam = np.zeros_like(beta)
-    gam[ROCK] = W[ROCK] @ hs.b_rock
-    outputs = np.einsum("pri,pij->prj", hs.outputs.astype(complex), V)
-    # rate of M_o at rest: Re(o∘λ · y) + Re(o·β) ü_g (+ the ü_g term's slope)
-    mo_rate_row = outputs[:, integrator.OUT_MO, :] * lam
-    mo_rate_beta = np.einsum("pi,pi->p", outputs[:, integrator.OUT_MO, :], beta).real
-    mo_rate_gam = np.einsum("pi,pi->p", outputs[:, integrator.OUT_MO, :], gam).real
+    lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam = hs.kernel_arrays()
     t = np.ascontiguousarray(record.time, dtype=float)
     a = np.ascontiguousarray(record.acceleration, dtype=float)
-    h0 = float(np.median(np.diff(t)))
-    step = integrator.nominal_step(lam, beta, gam, h0)
+    h0 = float(np.median(np.diff(t))) if t.size > 2 else float(t[1] - t[0])
+    step = hs.nominal_step(h0)
     n = hs.state_size
     nsamp = t.size
     cap = 1024 + nsamp // 4               # events; grown (and the run repeated) if too few
@@ -239,7 +229,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         ev_t, ev_k, ev_p = np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap)
         ev_x = np.zeros((cap if series else 1, n))
         status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x_end = integrator.run(
-            t, a, lam, V, W, beta, gam[ROCK], outputs, mo_rate_row, mo_rate_beta, mo_rate_gam,
+            t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam,
             hs.mo_ground, hs.system.resisting_moment, hs.system.overturning_angle, hs.modes, hs.impact,
             hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
             series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, integrator.GAUSS_NODES, integrator.GAUSS_WEIGHTS)

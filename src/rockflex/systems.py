@@ -148,13 +148,15 @@ def base_from_dict(data: dict, building: Building) -> RockingSystem:
         if "eta" in data:
             cap = building.total_mass / _positive("base.eta", data["eta"])
         else:
-            cap = data.get("cap_mass", floor_mass)
+            cap = _number("base.cap_mass", data.get("cap_mass", floor_mass))
+            if cap < 0.0:
+                raise InputError("base.cap_mass", f"must not be negative, got {data['cap_mass']!r}")
         if "column_mass" in data and "gamma" in data:
             raise InputError("base.gamma", "give column_mass or gamma, not both")
         if "column_mass" in data:
             mc = data["column_mass"]
         else:
-            mc = _number("base.cap_mass", cap) / (nc * _positive("base.gamma", data.get("gamma", 10.0)))
+            mc = cap / (nc * _positive("base.gamma", data.get("gamma", 10.0)))
         return Podium(building, nc, H, B, mc, cap)
     if kind is None:
         raise InputError("base.kind", "missing (foundation or podium)")

@@ -1,0 +1,70 @@
+"""The engine against the independent solve_ivp integration of the physical-coordinate
+equations (Eq 3 / Eq 20, tests/reference.py): three buildings, two real records, both
+bases, and an overturning case."""
+import numpy as np
+import pytest
+
+import rockflex as rf
+from conftest import nonuniform_custom
+from reference import reference_response
+
+SECONDS = 12.0          # of each record: keeps the reference (restarted at every sample) quick
+
+
+def _base_dict(s):
+    if s.kind == "foundation":
+        return {"kind": "foundation", "half_width": s.half_width, "mass": s.mass}
+    return {"kind": "podium", "columns": s.columns, "column_half_height": s.column_half_height,
+            "column_half_width": s.column_half_width, "column_mass": s.column_mass, "cap_mass": s.cap_mass}
+
+
+def _buildings():
+    return {
+        "shear10": rf.uniform_building("shear", 10, 1.0),
+        "flexural8": rf.uniform_building("flexural", 8, 0.7),
+        "custom6": nonuniform_custom(6, seed=11, period=0.6),
+    }
+
+
+def _system(building, base):
+    if base == "foundation":
+        return rf.Foundation(building, building.modes.effective_height[0] / 5.0, building.mass.mean())
+    cap = building.total_mass / building.stories
+    return rf.Podium(building, 4, 1.5, 0.3, cap / 40.0, cap)
+
+
+def _record(name, scale):
+    rec = rf.get_record(name)
+    n = int(round(SECONDS / rec.dt)) + 1
+    return rf.Record(rec.time[:n], rec.acceleration[:n] * scale, name=name)
+
+
+@pytest.mark.parametrize("record, scale", [("El Centro", 1.0), ("Northridge", 1.0)])
+@pytest.mark.parametrize("base", ["foundation", "podium"])
+@pytest.mark.parametrize("bname", ["shear10", "flexural8", "custom6"])
+def test_engine_matches_independent_integration(bname, base, record, scale):
+    b = _buildings()[bname]
+    s = _system(b, base)
+    rec = _record(record, scale * (0.7 if base == "podium" else 1.0))
+    ours = rf.simulate(s, rec, model="full", series=False)
+    ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+    assert ours.overturned == ref["overturned"]
+    assert ours.uplifts > 0
+    assert ours.theta_max == pytest.approx(ref["theta_max"], rel=1e-6)
+    assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)
+    if base == "foundation":
+        assert (ours.uplifts, ours.impacts) == (ref["uplifts"], ref["impacts"])
+    assert ours.energy_balance_error < 1e-6
+
+
+def test_overturning_matches_independent_integration():
+    b = _buildings()["shear10"]
+    s = _system(b, "podium")
+    rec = _record("Northridge", 1.0)
+    ours = rf.simulate(s, rec, model="full", series=False)
+    ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+    assert ours.overturned and ref["overturned"]
+    assert ours.overturning_time == pytest.approx(ref["overturning_time"], abs=1e-6)
+    assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)
