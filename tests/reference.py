@@ -63,21 +63,37 @@ integrated by its own ``solve_ivp`` call (the solution is smooth inside an inter
 DOP853 keeps its full order); every event also restarts the integration with the reset
 applied.
 
-Grazing.  A rocking phase that starts at a located uplift has theta = theta' = 0 and
-theta'' = 0 (|M_o| = M_r exactly), so ``s theta`` leaves zero at third order; a podium
-phase after an impact leaves zero at first order.  In both cases the impact guard is
-*zero* at the start of the call, and scipy would report a crossing at the start if the
-first step ended with ``s theta <= 0`` (a first step longer than a short excursion).  To
-prevent that, the first step of every call that starts at ``theta = 0`` is limited to 1/8
-of the excursion duration predicted by the Taylor cubic
-``s theta(t) ~ s(theta' t + theta'' t^2/2 + theta''' t^3/6)``, so the first accepted step
-ends with ``s theta > 0`` and every later crossing is a genuine sign change.  As a safety
-net, an impact reported with no advance in time is not an impact: the excursion is too
-short to resolve (a razor-edge graze, or the Zeno tail of a podium rocking with
-``rest_velocity = 0``), and the structure is put at rest (a phantom uplift at that
-instant is withdrawn; otherwise a ``"rest"`` event is recorded), with the immediate uplift
-check skipped once so the logic cannot cycle.  Finally, a counter refuses to handle more
-than a few events at one instant: time always advances, or a RuntimeError says why not.
+Guards are located by ``solve_ivp``'s terminal events, which compare signs at step
+points only.  A guard that goes past its threshold and back inside one step (|M_o|
+exceeding M_r by less than ~1e-3 relative, theta touching zero, theta peaking beyond
+theta_ov) would be missed, so the extremum of each guard (a zero of dM_o/dt, resp.
+theta') is tracked by a non-terminal event; if the guard is past its threshold there,
+the crossing is located by bisection on the dense output between the last step point
+and the extremum (``_hidden_crossing``).
+
+Grazing and time advancing.  A rocking phase that starts at a located uplift has
+theta = theta' = 0 and theta'' = 0 (|M_o| = M_r exactly), so ``s theta`` leaves zero at
+third order; a podium phase after an impact leaves zero at first order.  Either way the
+impact guard is *zero* at the start of the call, and scipy reports a crossing at the
+very start whenever the first step ends with ``s theta <= 0`` (a first step longer than
+a short excursion).  Hence, for a call that starts at theta = 0:
+
+1. the first step is limited to 1/8 of the excursion duration predicted by the Taylor
+   cubic ``s (theta'(0) t + theta''(0) t^2/2 + theta'''(0) t^3/6)``
+   (``_first_step_bound``);
+2. if an impact is still reported at the start of the call, the call is repeated with a
+   first step 100x shorter (up to 7 times), so the first accepted step ends with
+   ``s theta > 0`` and every later crossing is a genuine sign change;
+3. safety net: an impact reported with no advance in time even so is not an impact but
+   an excursion too short to resolve; the structure is put at rest (a phantom uplift at
+   that instant is withdrawn, otherwise a ``"rest"`` event is recorded) and the
+   immediate uplift check is skipped once, so the logic cannot cycle.
+
+A podium whose next excursion would last less than ``_ZENO_TIME * max(1, |t|)`` (the
+Zeno tail of an impact cascade, relevant with ``rest_velocity = 0``) is brought to rest:
+such an excursion cannot be resolved in floating-point time.  Finally two counters
+refuse to handle more than a few events at one instant, or thousands within a
+microsecond: time always advances, or a RuntimeError says why not.
 """
 from __future__ import annotations
 
@@ -86,12 +102,22 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 __all__ = ["reference_response"]
 
 #: Events at one and the same instant that are legitimate: (podium) impact -> rest ->
 #: uplift, (foundation) impact -> uplift.  More than this means the logic is cycling.
 _MAX_EVENTS_AT_ONE_INSTANT = 8
+
+#: Numerical Zeno limit [s per s of simulated time]: a podium excursion predicted to last
+#: less than ``_ZENO_TIME * max(1, |t|)`` cannot be resolved in floating-point time (event
+#: times are only located to ~1e-15 |t|), so the podium is brought to rest instead.
+_ZENO_TIME = 1e-9
+
+#: Burst guard: more than this many events inside ``_BURST_WINDOW`` seconds is a cycle.
+_MAX_EVENTS_IN_BURST = 5000
+_BURST_WINDOW = 1e-6
 
 
 @dataclass
@@ -271,6 +297,45 @@ def _first_step_bound(model: _Model, phase: int, y: np.ndarray, ag: float,
     return min(pos) if pos else math.inf
 
 
+def _hidden_crossing(sol, guards, extremum_times, t_start: float, t_stop: float):
+    """A guard crossing that scipy cannot see: in and out again inside one step.
+
+    scipy compares the sign of each guard at consecutive step points only, so a guard
+    that goes past its threshold and back within one step (|M_o| exceeding M_r by a
+    little, theta touching zero, theta peaking beyond theta_ov) is missed.  Such an
+    excursion contains an extremum of the guard (a zero of dM_o/dt, resp. theta'),
+    located by a non-terminal event.  If the guard is past its threshold there, the
+    crossing lies between the last step point before the extremum (where the guard was
+    still on the safe side) and the extremum, and is found by bisection on the dense
+    output.  Returns ``(t, name, y)`` of the earliest such crossing before ``t_stop``,
+    or None.
+    """
+    steps = np.asarray(sol.t)
+    for t_x in np.sort(np.asarray(extremum_times, dtype=float)):
+        if not (t_start < t_x < t_stop):
+            continue
+        y_x = sol.sol(t_x)
+        found = []
+        for fn, name in guards:
+            past = fn(t_x, y_x) * fn.direction  # > 0: past the threshold
+            if past <= 0:
+                continue
+            t_l = float(steps[steps < t_x][-1])
+            if fn(t_l, sol.sol(t_l)) * fn.direction >= 0:
+                # only at a phase start (guard exactly zero there): move off the start
+                probes = t_l + (t_x - t_l) * np.logspace(-12, 0, 49)[:-1]
+                safe = [tp for tp in probes if fn(tp, sol.sol(tp)) * fn.direction < 0]
+                if not safe:
+                    continue
+                t_l = safe[0]
+            t_c = brentq(lambda tt: fn(tt, sol.sol(tt)), t_l, t_x,
+                         xtol=4 * np.finfo(float).eps, rtol=4 * np.finfo(float).eps)
+            found.append((float(t_c), name, sol.sol(t_c)))
+        if found:
+            return min(found, key=lambda x: x[0])
+    return None
+
+
 def reference_response(mass, stiffness, damping, heights, base: dict, time, acceleration, *,
                        rest_velocity: float = 0.0, rtol: float = 1e-10, atol: float = 1e-13,
                        g: float = 9.81) -> dict:
@@ -342,6 +407,7 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
     overturning_time = None
     check_uplift_now = True  # immediate uplift check when a rest phase starts
     same_instant = [None, 0]  # (time of last event, events handled at that time)
+    burst = [-math.inf, 0]  # (start of the current burst window, events in it)
 
     def note_peaks(yy):
         peaks["theta"] = max(peaks["theta"], abs(yy[0]))
@@ -356,6 +422,12 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
                                    f" events at t = {t_e!r}; the hybrid logic is cycling")
         else:
             same_instant[:] = [t_e, 1]
+        if t_e - burst[0] > _BURST_WINDOW:
+            burst[:] = [t_e, 0]
+        burst[1] += 1
+        if burst[1] > _MAX_EVENTS_IN_BURST:
+            raise RuntimeError(f"reference_response: more than {_MAX_EVENTS_IN_BURST} events"
+                               f" within {_BURST_WINDOW} s after t = {burst[0]!r}")
         events.append((float(t_e), kind, int(pivot)))
         event_states.append((before.copy(), after.copy()))
 
@@ -394,6 +466,9 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
                 def up_right(tt, yy):  # M_o < -M_r -> rotation about the right pivot
                     return -model.overturning_moment(yy, ag(tt)) - model.M_r
 
+                def extremum(tt, yy, rhs=rhs):  # dM_o/dt: M_o is linear in (y, ag)
+                    return model.overturning_moment(rhs(tt, yy), slope)
+
                 guards = [(up_left, "uplift_left"), (up_right, "uplift_right")]
                 for fn, _ in guards:
                     fn.terminal, fn.direction = True, +1
@@ -406,6 +481,9 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
                 def overturn(tt, yy, s=s):
                     return s * yy[0] - model.theta_ov
 
+                def extremum(tt, yy):  # theta'
+                    return yy[n1]
+
                 impact.terminal, impact.direction = True, -1
                 overturn.terminal, overturn.direction = True, +1
                 guards = [(impact, "impact"), (overturn, "overturn")]
@@ -414,14 +492,31 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
                     delta = _first_step_bound(model, phase, y, ag(t_now), slope)
                     if math.isfinite(delta) and delta / 8.0 < span:
                         first_step = max(delta / 8.0, 1e-300)
+            extremum.terminal, extremum.direction = False, 0
 
-            sol = solve_ivp(rhs, (t_now, t_b), y, method="DOP853", rtol=rtol, atol=atol,
-                            events=[fn for fn, _ in guards], first_step=first_step)
-            if sol.status < 0:
-                raise RuntimeError(f"reference_response: solver failed at t = {t_now}:"
-                                   f" {sol.message}")
+            starts_at_zero = phase != 0 and y[0] == 0.0
+            for _attempt in range(8):
+                sol = solve_ivp(rhs, (t_now, t_b), y, method="DOP853", rtol=rtol, atol=atol,
+                                events=[fn for fn, _ in guards] + [extremum],
+                                first_step=first_step, dense_output=True)
+                if sol.status < 0:
+                    raise RuntimeError(f"reference_response: solver failed at t = {t_now}:"
+                                       f" {sol.message}")
+                no_advance = (sol.status == 1 and len(sol.t_events[0])
+                              and sol.t_events[0][0] == t_now)
+                if not (starts_at_zero and no_advance):
+                    break
+                # The first step jumped over the whole excursion (its return is set by
+                # terms beyond the Taylor cubic): retry with a 100x shorter first step.
+                first_step = (first_step or (t_b - t_now)) / 100.0
+                if first_step < 1e-13 * max(1.0, abs(t_now)):
+                    break  # leave it to the safety net below
             fired = [(tev[0], name, yev[0]) for (tev, yev, (_, name))
                      in zip(sol.t_events, sol.y_events, guards) if sol.status == 1 and len(tev)]
+            t_stop = min(ev[0] for ev in fired) if fired else t_b
+            hidden = _hidden_crossing(sol, guards, sol.t_events[-1], t_now, t_stop)
+            if hidden is not None:
+                fired = [hidden]
             if not fired:
                 t_now, y = t_b, sol.y[:, -1].copy()
                 continue
@@ -475,13 +570,16 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
                 y[n1] = model.restitution * y[n1]
                 phase = -s
                 record(t_now, "impact", s, before, y)
-                if abs(y[n1]) < rest_velocity:
+                flight = _first_step_bound(model, phase, y, ag(t_now), slope)
+                if abs(y[n1]) < rest_velocity or flight < _ZENO_TIME * max(1.0, abs(t_now)):
                     before_rest = y.copy()
                     y[n1] = 0.0
                     phase = 0
                     record(t_now, "rest", s, before_rest, y)
 
         if overturned:
+            if overturning_time == t_b:  # overturned exactly at a sample
+                state_series[j + 1] = y
             break
         state_series[j + 1] = y
         note_peaks(y)

@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 from scipy.signal import lsim
 
 sys.path.insert(0, os.path.dirname(__file__))
@@ -101,7 +101,9 @@ def fixed_base_system(m, k, c):
 
 
 def fixed_base_response(m, k, c, t, a):
-    """Exact first-order-hold solution of Eq 1 at the samples: states (len(t), 2N)."""
+    """Exact first-order-hold solution of Eq 1 at the samples: states (len(t), 2N).
+
+    (lsim measures time from t[0] = 0; the records here start at 0.)"""
     _, _, x = lsim(fixed_base_system(m, k, c), a, t, interp=True)
     return x
 
@@ -161,7 +163,8 @@ def test_weak_record_is_fixed_base_linear(base):
     assert np.abs(res["base_shear"] - shear).max() <= 1e-8 * np.abs(shear).max()
     assert res["base_shear_max"] == pytest.approx(np.abs(shear).max(), rel=1e-8)
     velocities = x[:, m.size:]
-    assert np.abs(res["state"][:, m.size + 2:] - velocities).max() <= 1e-8 * np.abs(velocities).max()
+    v_err = np.abs(res["state"][:, m.size + 2:] - velocities).max()
+    assert v_err <= 1e-8 * np.abs(velocities).max()
 
 
 @pytest.mark.parametrize("base", [foundation(B=3.0), podium()], ids=["foundation", "podium"])
@@ -182,7 +185,9 @@ def test_uplift_onset_matches_linear_crossing(base):
         return side * rest_moment(xx, np.interp(tt, t, a), m, k, c, h, base) - M_r
 
     t_cross = brentq(g, t[j - 1], t[j], xtol=1e-14, rtol=1e-15)
-    res = reference_response(m, k, c, h, base, t, a)
+    keep = j + 30  # the first uplift and a little rocking are all this test needs
+    t, a, x = t[:keep], a[:keep], x[:keep]
+    res = reference_response(m, k, c, h, base, t, a, rest_velocity=1e-3)
     t_up, kind, pivot = res["events"][0]
     assert kind == "uplift"
     assert pivot == -side  # M_o > 0 -> left pivot (theta < 0)
@@ -201,41 +206,86 @@ def test_uplift_onset_matches_linear_crossing(base):
 # --------------------------------------------------------------------------------------
 # (2) a nearly rigid building rocks as the linearized rigid block
 # --------------------------------------------------------------------------------------
+def rigid_block_theta(tt, t_u, s, knots, values, K_theta, I, M_r, L):
+    """Closed-form rocking angle of the linearized rigid block (u = 0):
+
+        I theta'' = K_theta theta - s M_r - L ag(t),   theta(t_u) = theta'(t_u) = 0,
+
+    for ag piecewise linear through (knots, values).  On a piece where ag is linear,
+    theta_p = (s M_r + L ag(t)) / K_theta is a particular solution (theta_p'' = 0), and
+    theta = theta_p + C1 cosh p(t - t_k) + C2 sinh p(t - t_k),  p^2 = K_theta / I.
+    """
+    p = math.sqrt(K_theta / I)
+    tt = np.asarray(tt, dtype=float)
+    out = np.zeros_like(tt)
+    breaks = [t_u] + [kt for kt in knots if kt > t_u] + [math.inf]
+    th, thd = 0.0, 0.0
+    for t0, t1 in zip(breaks[:-1], breaks[1:]):
+        a0 = np.interp(t0, knots, values)
+        slope = np.interp(min(t1, knots[-1]), knots, values) - a0
+        slope = slope / (min(t1, knots[-1]) - t0) if min(t1, knots[-1]) > t0 else 0.0
+        c1 = th - (s * M_r + L * a0) / K_theta
+        c2 = (thd - L * slope / K_theta) / p
+
+        def theta(x, t0=t0, a0=a0, slope=slope, c1=c1, c2=c2):
+            tau = x - t0
+            return ((s * M_r + L * (a0 + slope * tau)) / K_theta
+                    + c1 * np.cosh(p * tau) + c2 * np.sinh(p * tau))
+
+        def theta_dot(x, t0=t0, slope=slope, c1=c1, c2=c2):
+            tau = x - t0
+            return L * slope / K_theta + p * (c1 * np.sinh(p * tau) + c2 * np.cosh(p * tau))
+
+        sel = (tt >= t0) & (tt <= t1)
+        out[sel] = theta(tt[sel])
+        if math.isfinite(t1):
+            th, thd = float(theta(t1)), float(theta_dot(t1))
+    return out, theta
+
+
 @pytest.mark.parametrize("base", [foundation(B=1.5), podium(H=1.5, B=0.3)],
                          ids=["foundation", "podium"])
-def test_rigid_building_under_step_is_rigid_block(base):
-    """Constant ag = A from t = 0 on a very stiff, critically damped building.
+def test_rigid_building_rocks_as_rigid_block(base):
+    """A very stiff, critically damped building under a strong acceleration step.
 
-    Rigid block (u = 0): I theta'' = K_theta theta - s M_r - L A.  A > 0 gives M_o > 0,
-    rotation about the left pivot (s = -1) from the uplift time t_u with
-    theta(t_u) = theta'(t_u) = 0:
-        theta(t) = -(L A - M_r) / K_theta * (cosh p (t - t_u) - 1),   p^2 = K_theta / I,
-    and |theta| reaches theta_ov = M_r / K_theta at cosh p tau = L A / (L A - M_r).
-    (The rigid-ness error is O(p^2 / omega_1^2) ~ 1e-7 here.)
+    The step is reached by a 1 s ramp (ag = A min(t / 1 s, 1), L A = 2 M_r): a sudden
+    jump leaves the building a transient whose relative momentum (m a)^T u' ~ L A/omega_1
+    shifts theta' at uplift by O(p/omega_1) (3e-4 for omega_1 = 3000/s), whereas under a
+    ramp u' follows the quasi-static solution, u' = -k^-1 m iota A/t_ramp, and the
+    rigid-ness error is O(p/(omega_1^2 t_ramp)) + O(p^2/omega_1^2): 5e-7 of max|theta| at
+    omega_1 = 4000/s (it scales as 1/omega_1^2: 2e-6 at 2000/s), the overturning time
+    within 2e-7 s.
+
+    Rigid block: M_o = L ag (L = L0 for the foundation, M_theta H for the podium), so it
+    uplifts when L ag = M_r, about the left pivot (A > 0), and then
+    I theta'' = K_theta theta + M_r - L ag until |theta| = theta_ov (it never lands).
     """
-    m, k, c, h = shear_building(3, 2 * np.pi / 3000.0, zeta=1.0)
+    # one stiff story keeps the explicit integrator's steps (~1/omega) affordable
+    m, k, c, h = shear_building(1, 2 * np.pi / 4000.0, zeta=1.0)
     M_r, K_theta, theta_ov, I, _, L = base_numbers(m, h, base)
-    A = 1.5 * M_r / L  # L A = 1.5 M_r: uplifts soon after the step
-    t = np.linspace(0.0, 4.0, 401)
-    res = reference_response(m, k, c, h, base, t, np.full(t.size, A))
+    A, t_ramp = 2.0 * M_r / L, 1.0
+    t = np.linspace(0.0, 3.0, 301)
+    a = A * np.minimum(t / t_ramp, 1.0)
+    res = reference_response(m, k, c, h, base, t, a)
 
     (t_u, kind, pivot), *rest = res["events"]
     assert kind == "uplift" and pivot == -1
-    assert 0.0 < t_u < 5e-3  # the stiff building reaches M_o = M_r within ~2/omega_1
-    p = math.sqrt(K_theta / I)
-    amp = (L * A - M_r) / K_theta
-    tau_ov = math.acosh(L * A / (L * A - M_r)) / p
+    assert t_u == pytest.approx(t_ramp * M_r / (L * A), abs=1e-6)
     assert res["overturned"] and [e[1] for e in rest] == ["overturn"]
-    assert res["overturning_time"] == pytest.approx(t_u + tau_ov, abs=1e-6)
     assert res["impacts"] == 0
 
     reached = np.isfinite(res["theta"])
     assert np.all(t[reached] <= res["overturning_time"])
-    assert np.all(np.isnan(res["theta"][~reached]))
-    tt = t[reached]
-    closed = np.where(tt > t_u, -amp * (np.cosh(p * np.clip(tt - t_u, 0, None)) - 1), 0.0)
+    assert np.all(np.isnan(res["theta"][~reached])) and np.any(~reached)
+    knots, values = [0.0, t_ramp, t[-1]], [0.0, A, A]
+    closed, last_piece = rigid_block_theta(t[reached], t_u, -1, knots, values,
+                                           K_theta, I, M_r, L)
     err = np.abs(res["theta"][reached] - closed).max()
     assert err <= 1e-6 * np.abs(closed).max()
+    assert np.all(res["theta"][reached] <= 0.0)
+    # overturning instant of the closed form: theta = -theta_ov on the last piece
+    t_ov = brentq(lambda x: float(last_piece(x)) + theta_ov, t_ramp, 10.0, xtol=1e-14)
+    assert res["overturning_time"] == pytest.approx(t_ov, abs=1e-6)
     assert res["theta_max"] == pytest.approx(theta_ov, rel=1e-9)
 
 
@@ -257,8 +307,9 @@ def _post_impact(state, m, h, base, r):
 
 @pytest.mark.parametrize(
     "base, amplitude, rest_velocity",
-    [(foundation(B=2.0), 0.35, 0.0), (podium(H=1.5, B=0.3), 0.3, 2e-3)],
-    ids=["foundation", "podium"])
+    [(foundation(B=2.0), 0.35, 0.0), (podium(H=1.5, B=0.3), 0.3, 2e-3),
+     (podium(H=1.5, B=0.3), 0.3, 0.1)],
+    ids=["foundation", "podium", "podium-comes-to-rest"])
 def test_energy_between_and_at_impacts(base, amplitude, rest_velocity):
     m, k, _, h = shear_building(3, 0.5)
     c = np.zeros_like(k)  # undamped
@@ -294,8 +345,12 @@ def test_energy_between_and_at_impacts(base, amplitude, rest_velocity):
                 elif base["kind"] == "podium":
                     assert abs(want[m.size + 1]) >= rest_velocity
                 np.testing.assert_allclose(after, want, rtol=0, atol=1e-12)
+                # the energy changes by exactly the kinetic-energy jump of the map; VVEL
+                # always loses energy, the podium map (theta' <- r theta', u' kept) need
+                # not: its kinetic energy has the cross term theta' (2H m iota)^T u'
                 drop = energy(before, m, k, h, base) - energy(want, m, k, h, base)
-                assert drop > 0
+                if base["kind"] == "foundation":
+                    assert drop > 0
                 expected -= drop
                 drops += 1
             else:
@@ -304,6 +359,8 @@ def test_energy_between_and_at_impacts(base, amplitude, rest_velocity):
             i += 1
         assert energy(res["state"][j1], m, k, h, base) == pytest.approx(expected, abs=tol)
     assert drops >= 3
+    kinds = [e[1] for e in res["events"]]
+    assert ("rest" in kinds) == (rest_velocity >= 0.1)  # the third case must come to rest
     if base["kind"] == "foundation":
         # VVEL loses exactly the vertical kinetic energy 1/2 m_t B^2 theta'^2 (Eq 4 = Eq 5)
         m_t = m.sum() + base["mass"]
@@ -317,7 +374,7 @@ def test_energy_between_and_at_impacts(base, amplitude, rest_velocity):
 # --------------------------------------------------------------------------------------
 # (4) overturning
 # --------------------------------------------------------------------------------------
-@pytest.mark.parametrize("base, amplitude", [(foundation(B=2.0), 0.8), (podium(), 0.8)],
+@pytest.mark.parametrize("base, amplitude", [(foundation(B=2.0), 0.8), (podium(), 0.6)],
                          ids=["foundation", "podium"])
 def test_strong_pulse_overturns(base, amplitude):
     m, k, c, h = shear_building(5, 0.6)
@@ -348,6 +405,60 @@ def test_strong_pulse_overturns(base, amplitude):
 # --------------------------------------------------------------------------------------
 # robustness and conventions
 # --------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "base, period, amplitude, rest_velocity",
+    [(foundation(B=2.0), 0.2, 0.5, 0.0), (podium(H=1.5, B=0.3), 0.5, 0.3, 0.1)],
+    ids=["foundation", "podium"])
+def test_every_uplift_satisfies_the_guard(base, period, amplitude, rest_velocity):
+    """At each uplift |M_o| = M_r (located) or > M_r (at once after landing), and the
+    pivot is the one Eq 2 / Eq 19 prescribe: M_o > 0 -> left (-1).  Both kinds occur."""
+    m, k, c, h = shear_building(3, period)
+    if base["kind"] == "podium":
+        c = np.zeros_like(k)
+    dt, t_pulse = 0.005, 0.6
+    t = np.arange(0.0, 6.0 + dt / 2, dt)
+    a = np.where(t <= t_pulse, amplitude * G * np.sin(np.pi * t / t_pulse), 0.0)
+    res = reference_response(m, k, c, h, base, t, a, rest_velocity=rest_velocity)
+    M_r = base_numbers(m, h, base)[0]
+    n = m.size
+    immediate = 0
+    for i, ((t_e, kind, pivot), (before, after)) in enumerate(
+            zip(res["events"], res["event_states"])):
+        if kind != "uplift":
+            continue
+        x = np.concatenate((after[1:n + 1], after[n + 2:]))
+        assert after[0] == 0.0 and after[n + 1] == 0.0
+        M_o = float(rest_moment(x, np.interp(t_e, t, a), m, k, c, h, base))
+        assert pivot == -np.sign(M_o)
+        landed_now = i > 0 and res["events"][i - 1][0] == t_e
+        if landed_now:
+            assert res["events"][i - 1][1] in ("impact", "rest")
+            assert abs(M_o) > M_r
+            immediate += 1
+        else:
+            assert abs(M_o) == pytest.approx(M_r, rel=1e-9)
+    assert res["uplifts"] >= 3 and immediate >= 1
+
+
+def test_podium_uplifts_at_the_first_sample():
+    """At t_0 the state is zero but the podium's M_o = (N_c m_c + 2 m_b) H ag(t_0) is not."""
+    m, k, c, h = shear_building(5, 0.6)
+    base = podium()
+    M_r = base_numbers(m, h, base)[0]
+    H, Nc, m_c, m_b = (base[key] for key in ("column_half_height", "columns", "column_mass",
+                                             "cap_mass"))
+    a0 = 1.2 * M_r / ((Nc * m_c + 2 * m_b) * H)
+    t = np.arange(0.0, 1.0, 0.01)
+    a = a0 * np.exp(-t / 0.05)
+    for sign in (+1, -1):
+        res = reference_response(m, k, c, h, base, t, sign * a, rest_velocity=0.05)
+        assert res["events"][0] == (0.0, "uplift", -sign)
+        assert np.sign(res["theta"][1]) == -sign
+    # and a foundation at rest with zero state cannot: M_o = -h^T (c u' + k u) = 0
+    res = reference_response(m, k, c, h, foundation(B=3.0), t, 5.0 * a)
+    assert not res["events"] or res["events"][0][0] > 0.0
+
+
 @pytest.mark.parametrize("base", [foundation(B=3.0), podium()], ids=["foundation", "podium"])
 def test_sign_symmetry(base):
     """Reversing the record mirrors the response: theta, u and pivots change sign."""
@@ -383,14 +494,15 @@ def test_grazing_uplift_terminates(excess):
         xx = propagate(m, k, c, t, a1, x1, j - 1 if tt < t[j] else j, tt)
         return -abs(rest_moment(xx, np.interp(tt, t, a1), m, k, c, h, base))
 
-    from scipy.optimize import minimize_scalar
     opt = minimize_scalar(neg_abs_moment, bounds=(t[j - 1], t[j + 1]), method="bounded",
                           options={"xatol": 1e-12})
     peak = max(-opt.fun, np.abs(mo1).max())
-    # only the first crossing of M_r matters: cut the record after the peak's interval
-    cut = j + 2
+    # only the first crossing of M_r matters: cut the record 0.5 s after the peak
+    cut = j + 50
     res = reference_response(m, k, c, h, base, t[:cut], a1[:cut] * M_r / peak * (1 + excess))
     kinds = [e[1] for e in res["events"]]
+    if excess >= 1e-6:  # well above the integration accuracy: must be seen
+        assert kinds == ["uplift", "impact"]
     assert kinds in ([], ["uplift", "impact"])
     assert res["theta_max"] < 1e-3 * excess
     if kinds:
@@ -414,7 +526,7 @@ def test_podium_zeno_without_rest_velocity_terminates():
     last_rest = len(kinds) - 1 - kinds[::-1].index("rest")
     speeds = [abs(st[0][m.size + 1]) for (ev, st) in
               zip(res["events"][:last_rest], res["event_states"][:last_rest]) if ev[1] == "impact"]
-    assert speeds[-1] < 1e-9
+    assert speeds[-1] < 1e-7 * speeds[0]
 
 
 def test_input_validation():

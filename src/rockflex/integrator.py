@@ -169,61 +169,36 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
         # a rocking phase that left θ = 0 cannot cross it again inside the step and be
         # back on its own side at the end: past zero the linear phase runs away
         return -1.0
-    if fresh and gk == 2:
-        # a rocking phase that starts with θ̇ away from zero (after a podium impact):
-        # θ ≈ θ̇₀t + θ̈₀t²/2 returns to zero near t_r = −2θ̇₀/θ̈₀; bracket around it
-        v0 = -_guard_rate(gk, out_rows, lam, beta, gam, sgn, y0, uc, slope, mo_ground)   # s·θ̇₀
-        a0 = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, y0, uc) * sgn                # s·θ̈₀
-        if v0 > 0.0 and a0 < 0.0:
-            t_r = -2.0 * v0 / a0
-            t_a = min(0.5 * t_r, 0.5 * tau)
-            g_a = _guard_at(gk, t_a, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
-            if g_a < 0.0:
-                t_b = min(1.5 * t_r, tau)
-                g_b = g_end if t_b == tau else _guard_at(gk, t_b, lam, beta, gam, sgn, y0, uc, slope, out_rows,
-                                                         mo_ground, m_r, theta_ov, work)
-                if g_b > 0.0:
-                    # first crossing in (t_a, t_b]: it is the only one unless the guard
-                    # turns back inside, which a check at the midpoint rules out
-                    t_m = 0.5 * (t_a + t_b)
-                    g_m = _guard_at(gk, t_m, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r,
-                                    theta_ov, work)
-                    if g_m > 0.0:
-                        return _locate(gk, t_a, g_a, t_m, g_m, lam, beta, gam, sgn, y0, uc, slope, out_rows,
-                                       mo_ground, m_r, theta_ov, work)
-                    return _locate(gk, t_m, g_m, t_b, g_b, lam, beta, gam, sgn, y0, uc, slope, out_rows,
-                                   mo_ground, m_r, theta_ov, work)
     if fresh or g0 > 0.0:
-        # find a point where the guard is negative, scanning from the start
-        # (the largest such point of a geometric grid: closer to the start the guard is
-        # at the level of round-off and its sign means nothing)
-        found = False
+        # The guard starts at zero (or at round-off above it): find a point where it is
+        # clearly negative, then march forward to the first point where it is positive.
+        # After a podium impact θ ≈ θ̇₀t + θ̈₀t²/2 returns to zero near t_r = −2θ̇₀/θ̈₀,
+        # which sets the scale of both searches; after an uplift the scale is the step.
         t = tau
-        for _ in range(48):
+        if gk == 2:
+            v0 = -_guard_rate(gk, out_rows, lam, beta, gam, sgn, y0, uc, slope, mo_ground)   # s·θ̇₀
+            a0 = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, y0, uc) * sgn                # s·θ̈₀
+            if v0 > 0.0 and a0 < 0.0:
+                t = min(-2.0 * v0 / a0, tau)
+        found = False
+        for _ in range(60):
             t *= 0.5
             gt = _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
             if gt < 0.0:
                 lo, glo, found = t, gt, True
                 break
         if not found:
-            for j in range(1, 16):
-                t = tau * j / 16.0
-                gt = _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
-                if gt < 0.0:
-                    lo, glo, found = t, gt, True
-                    break
-        if not found:
             return -1.0
-        # from lo (g < 0) find the first point with g > 0
-        nsub = 16
         prev_t, prev_g = lo, glo
-        for j in range(1, nsub + 1):
-            t = lo + (tau - lo) * j / nsub
-            gt = g_end if j == nsub else _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows,
-                                                     mo_ground, m_r, theta_ov, work)
+        for _ in range(80):
+            t = min(1.5 * prev_t, tau)
+            gt = g_end if t == tau else _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows,
+                                                  mo_ground, m_r, theta_ov, work)
             if gt > 0.0:
                 return _locate(gk, prev_t, prev_g, t, gt, lam, beta, gam, sgn, y0, uc, slope, out_rows,
                                mo_ground, m_r, theta_ov, work)
+            if t == tau:
+                return -1.0
             prev_t, prev_g = t, gt
         return -1.0
     if g_end > 0.0:
