@@ -143,6 +143,24 @@ def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-
     _console().print(table)
 
 
+@app.command()
+def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for figures and the report"),
+          quick: bool = typer.Option(False, "--quick", help="reduced grids and building counts (~1 min)"),
+          el_centro: Optional[str] = typer.Option(None, "--el-centro", help="record file or name replacing El Centro"),
+          northridge: Optional[str] = typer.Option(None, "--northridge", help="record file or name replacing Northridge"),
+          no_suites: bool = typer.Option(False, "--no-suites", help="skip the FEMA P695 study beyond the paper"),
+          workers: Optional[int] = typer.Option(None, "--workers", help="processes for the record suites (default: all cores)")):
+    """Rerun the paper's studies (§3–§5) and write figures, report.md/.html and results.json."""
+    from .paper.report import run_paper
+
+    if workers is not None and workers < 1:
+        raise InputError("workers", f"must be at least 1, got {workers}")
+    doc = run_paper(out, quick=quick, el_centro=el_centro, northridge=northridge, suites=not no_suites,
+                    workers=workers)
+    _console().print(f"wrote {doc['out']}/report.md, report.html, results.json and the figures "
+                     f"({doc['results']['wall_time_seconds']:.1f} s)")
+
+
 def main(argv=None) -> int:
     """Entry point: runs the app, turning every error into one line; returns the exit
     status (the console script passes it to ``sys.exit``)."""

@@ -250,7 +250,7 @@ def _to_modal(W, x, y):
 
 @njit(cache=True)
 def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, damp, nodes, weights, work):
-    """∫ input power and ∫ damping power over (0, τ) by 4-point Gauss–Legendre on the
+    """∫ input power, ∫ damping power and ∫ |input power| over (0, τ) by 4-point Gauss–Legendre on the
     exact solution, on panels short enough that the fastest mode turns by at most
     ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
     lam_max = 0.0
@@ -261,6 +261,7 @@ def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, 
     width = tau / panels
     w_in = 0.0
     w_d = 0.0
+    w_abs = 0.0
     nv = damp.size
     for pnl in range(panels):
         left = pnl * width
@@ -268,13 +269,15 @@ def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, 
             t = left + 0.5 * width * (1.0 + nodes[g])
             _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
             u = uc + slope * t
-            w_in += 0.5 * width * weights[g] * (-u * _dot_re(out_rows[5], work))
+            pin = -u * _dot_re(out_rows[5], work)
+            w_in += 0.5 * width * weights[g] * pin
+            w_abs += 0.5 * width * weights[g] * abs(pin)
             pd = 0.0
             for i in range(1, nv):
                 v = _dot_re(Vvel[i], work)
                 pd += damp[i] * v * v
             w_d += 0.5 * width * weights[g] * pd
-    return w_in, w_d
+    return w_in, w_d, w_abs
 
 
 @njit(cache=True)
@@ -286,9 +289,10 @@ def _fast_step(E, C0, C1, CC, sgn, y, u0, u1, out):
 
 @njit(cache=True)
 def _fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, damp, work):
-    """∫ input power and ∫ damping power over one nominal step, at precomputed
-    quadrature nodes (times GT, weights GW)."""
+    """∫ input power, ∫ damping power and ∫ |input power| over one nominal step, at
+    precomputed quadrature nodes (times GT, weights GW)."""
     w_in = 0.0
+    w_abs = 0.0
     w_d = 0.0
     nv = damp.size
     for g in range(GW.size):
@@ -299,9 +303,11 @@ def _fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, dam
         for i in range(1, nv):
             v = _dot_re(Vvel[i], work)
             pd += damp[i] * v * v
-        w_in += GW[g] * (-u * _dot_re(power_row, work))
+        pin = -u * _dot_re(power_row, work)
+        w_in += GW[g] * pin
+        w_abs += GW[g] * abs(pin)
         w_d += GW[g] * pd
-    return w_in, w_d
+    return w_in, w_d, w_abs
 
 
 @njit(cache=True)
@@ -355,6 +361,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     counts = np.zeros(3, dtype=np.int64)   # uplifts, impacts, general (sub)steps
     w_in = 0.0
     w_d = 0.0
+    w_gross = 0.0      # ∫ |input power| dt: the scale of the energy balance
     loss = 0.0
     n_ev = 0
     cap = ev_time.size
@@ -429,10 +436,11 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                         suspect = 1
                 if suspect < 0:
                     if energy:
-                        a_, b_ = _fast_energy(EN_p, A0_p, A1_p, AC_p, GT, GW, sgn, y, u0, u1, h,
+                        a_, b_, c_ = _fast_energy(EN_p, A0_p, A1_p, AC_p, GT, GW, sgn, y, u0, u1, h,
                                               rows[OUT_POWER], Vvel_p, damp, work)
                         w_in += a_
                         w_d += b_
+                        w_gross += c_
                     for i in range(n):
                         y[i] = ynew[i]
                     if p == 0:
@@ -478,10 +486,11 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                     continue
             if t_ev < 0.0:
                 if energy:
-                    a_, b_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, tau, uc, slope, rows,
+                    a_, b_, c_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, tau, uc, slope, rows,
                                                 Vvel_p, damp, nodes, weights, work)
                     w_in += a_
                     w_d += b_
+                    w_gross += c_
                 for i in range(n):
                     y[i] = ynew[i]
                 fresh = False
@@ -494,10 +503,11 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 break
             # ---- advance to the event and apply its reset -------------------------
             if energy:
-                a_, b_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, rows,
+                a_, b_, c_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, rows,
                                             Vvel_p, damp, nodes, weights, work)
                 w_in += a_
                 w_d += b_
+                w_gross += c_
             _advance(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, ynew)
             _to_state(V[p], ynew, x)
             tc += t_ev
@@ -514,7 +524,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             if abs(vb) > peaks[2]:
                 peaks[2] = abs(vb)
             if n_ev + 3 > cap:
-                return EVENTS_FULL, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
+                return EVENTS_FULL, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x
             if g_ev <= 1:
                 # uplift: about the left pivot when M_o > 0 (guard 0), right when M_o < 0
                 sgn = -1.0 if g_ev == 0 else 1.0
@@ -529,7 +539,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 overturned = True
                 x[0] = sgn * theta_ov
                 n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_OVERTURN, sgn, x)
-                return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
+                return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x
             # impact at θ = 0
             counts[1] += 1
             ke_before = _kinetic(x, Mmat, nk)
@@ -586,7 +596,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             series_phase[j + 1] = sgn
         done = j + 2
     _to_state(V[phase], y, x)
-    return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x
+    return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x
 
 
 # ---- coefficients of the nominal step (numpy, once per run) ----------------------------

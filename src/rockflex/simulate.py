@@ -52,7 +52,8 @@ class Response:
     uplifts, impacts : event counts
     events : list of :class:`Event`
     energy_balance_error : relative error of input work = kinetic + strain + gravity +
-        damping + impact losses (None when ``energy=False``)
+        damping + impact losses, relative to the gross input work ∫|P_in| dt (None when
+        ``energy=False``)
     energy : dict of the terms [J]
     warnings : list of numerical warnings (also issued as :class:`NumericalWarning`)
     """
@@ -228,7 +229,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         ph = np.zeros(nsamp if series else 1)
         ev_t, ev_k, ev_p = np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap)
         ev_x = np.zeros((cap if series else 1, n))
-        status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, x_end = integrator.run(
+        status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end = integrator.run(
             t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam,
             hs.mo_ground, hs.system.resisting_moment, hs.system.overturning_angle, hs.modes, hs.impact,
             hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
@@ -244,8 +245,10 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         energy_terms = {"input_work": w_in, "kinetic": kin, "potential": pot, "damping": w_d,
                         "impact_loss": loss}
         residual = kin + pot + w_d + loss - w_in
-        scale = max(abs(w_in), kin + abs(pot) + w_d + loss, 1e-300)
+        # scale: the gross work ∫|P_in|dt (≥ |W_in|; never ~0 while anything moved)
+        scale = max(w_gross, abs(w_in), kin + abs(pot) + w_d + abs(loss), 1e-300)
         err = abs(residual) / scale
+        energy_terms["gross_input_work"] = w_gross
         energy_terms["residual"] = residual
     sers = (ys, ph, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], done) if series else None
     return Response(model=model, modes=hs.modes, theta_max=float(peaks[0]),
