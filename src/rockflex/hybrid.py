@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg
 
 from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
 from .rocking import Podium, RockingSystem
@@ -124,16 +125,22 @@ class HybridSystem:
     def eigen(self):
         """Eigen-decomposition of both phases: ``(lam, V, W, cond)`` with ``A = V Λ W``.
 
-        The rest phase is block diagonal (θ block zero; one 2×2 block per mode) and is
-        decomposed analytically; the rocking phase by LAPACK.
+        Each phase is decomposed in balanced coordinates ``x = T x̃`` (diagonal T), so
+        that displacements and velocities of modes whose frequencies span decades are
+        of one size; ``cond`` is the condition number of the balanced eigenbasis, the
+        one that bounds the round-off of the x ↔ y conversions at events. The rest phase
+        (θ block zero, one 2×2 block per mode, ``T = diag(1, 1/ω_n, 1, 1)``) is
+        decomposed analytically; the rocking phase by LAPACK after
+        ``scipy.linalg.matrix_balance``.
         """
         if self._eigen is None:
             n, k = self.state_size, self.modes
             lam = np.zeros((2, n), complex)
-            V = np.zeros((2, n, n), complex)
+            Vb = np.zeros((2, n, n), complex)              # balanced eigenvectors
+            T = np.ones((2, n))
             cond = np.ones(2)
             # rest: θ and θ̇ have zero eigenvalues with unit eigenvectors
-            V[REST, 0, 0] = V[REST, k + 1, k + 1] = 1.0
+            Vb[REST, 0, 0] = Vb[REST, k + 1, k + 1] = 1.0
             md = self.system.building.modes
             z = self.system.building.damping
             for i in range(1, k + 1):
@@ -141,15 +148,19 @@ class HybridSystem:
                 root = np.sqrt(complex(z * z - 1.0))
                 l1, l2 = w * (-z + root), w * (-z - root)
                 lam[REST, i], lam[REST, k + 1 + i] = l1, l2
-                V[REST, i, i], V[REST, k + 1 + i, i] = 1.0, l1
-                V[REST, i, k + 1 + i], V[REST, k + 1 + i, k + 1 + i] = 1.0, l2
-            lr, Vr = np.linalg.eig(self.A[ROCK])
-            lam[ROCK], V[ROCK] = lr, Vr
-            # normalise columns, then measure conditioning
+                T[REST, i] = 1.0 / w                        # x̃ = (ω D, Ḋ)
+                Vb[REST, i, i], Vb[REST, k + 1 + i, i] = w, l1
+                Vb[REST, i, k + 1 + i], Vb[REST, k + 1 + i, k + 1 + i] = w, l2
+            Ab, (t_scale, _) = scipy.linalg.matrix_balance(self.A[ROCK], permute=False, separate=True)
+            lr, Vr = np.linalg.eig(Ab)
+            lam[ROCK], Vb[ROCK], T[ROCK] = lr, Vr, t_scale
+            V = np.empty_like(Vb)
+            W = np.empty_like(Vb)
             for p in (REST, ROCK):
-                V[p] /= np.linalg.norm(V[p], axis=0)
-                cond[p] = np.linalg.cond(V[p])
-            W = np.linalg.inv(V)
+                Vb[p] /= np.linalg.norm(Vb[p], axis=0)
+                cond[p] = np.linalg.cond(Vb[p])
+                V[p] = T[p][:, None] * Vb[p]
+                W[p] = np.linalg.inv(Vb[p]) / T[p][None, :]
             self._eigen = (lam, V, W, cond)
         return self._eigen
 
