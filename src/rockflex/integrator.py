@@ -562,7 +562,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 phase, fresh, lifted = 1, True, False
                 _to_modal(W[1], x, y)
                 continue
-            n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_REST, 0.0, x)
+            if impact_kind == 1:               # the end of a podium's Zeno sequence
+                n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_REST, 0.0, x)
             phase, sgn = 0, 0.0
             uplift_armed = True
             _to_modal(W[0], x, y)
