@@ -14,6 +14,8 @@ from .rocking import G, Foundation, Podium, RockingSystem
 from .simulate import Response, simulate
 from .systems import PRESETS, load_system, preset, system_from_dict, system_to_dict
 from .uplifted import UpliftedModes, uplifted_modes
+from .sweep import load_spec, run_sweep, summarize
+from .fragility import fit_lognormal, pseudo_acceleration
 
 __version__ = "0.1.0"
 
@@ -23,4 +25,5 @@ __all__ = [
     "load_record", "read_record", "ricker", "sine_pulse", "suite_records", "G", "Foundation",
     "Podium", "RockingSystem", "Response", "simulate", "PRESETS", "load_system", "preset",
     "system_from_dict", "system_to_dict", "UpliftedModes", "uplifted_modes",
+    "load_spec", "run_sweep", "summarize", "fit_lognormal", "pseudo_acceleration",
 ]

@@ -144,6 +144,28 @@ def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-
 
 
 @app.command()
+def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json or .toml)"),
+             out: Path = typer.Option(..., "--out", help="output folder (a rerun resumes from it)"),
+             scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (tcp://host:8786)"),
+             workers: Optional[int] = typer.Option(None, "--workers", help="local worker processes (default: all cores)"),
+             json_: bool = typer.Option(False, "--json", help="print JSON")):
+    """Response spectra (and overturning fragility) over a grid of systems and records."""
+    from .output import dumps
+    from .sweep import spectrum_command
+    doc = spectrum_command(spec, out, scheduler=scheduler, workers=workers, progress=not json_)
+    if json_:
+        print(dumps(doc))
+        return
+    con = _console()
+    rate = doc["analyses_per_second"]
+    con.print(f"{doc['analyses']} analyses in {doc['chunks']} chunks ({doc['reused_chunks']} reused), "
+              f"{doc['backend']} on {doc['workers']} worker(s), {doc['seconds']:.1f} s"
+              + (f", {rate:,.0f} analyses/s" if rate else ""))
+    for f in doc["files"]:
+        con.print(f"wrote {f}")
+
+
+@app.command()
 def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for figures and the report"),
           quick: bool = typer.Option(False, "--quick", help="reduced grids and building counts (~1 min)"),
           el_centro: Optional[str] = typer.Option(None, "--el-centro", help="record file or name replacing El Centro"),

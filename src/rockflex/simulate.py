@@ -211,15 +211,23 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
 
 
 def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", series: bool = True,
-               energy: bool = True) -> Response:
-    """Run the integrator on a prepared :class:`HybridSystem` (sweeps reuse one)."""
+               energy: bool = True, scale: float = 1.0, warn: bool = True) -> Response:
+    """Run the integrator on a prepared :class:`HybridSystem` (sweeps reuse one).
+
+    ``scale`` multiplies the record's acceleration (not validated here: sweeps pass
+    checked factors); ``warn=False`` keeps numerical warnings in the result only."""
     notes = list(hs.notes)
-    for msg in notes:
-        warnings.warn(msg, NumericalWarning, stacklevel=3)
+    if warn:
+        for msg in notes:
+            warnings.warn(msg, NumericalWarning, stacklevel=3)
     lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam = hs.kernel_arrays()
     t = np.ascontiguousarray(record.time, dtype=float)
     a = np.ascontiguousarray(record.acceleration, dtype=float)
-    h0 = float(np.median(np.diff(t))) if t.size > 2 else float(t[1] - t[0])
+    if scale != 1.0:
+        a = a * scale
+    h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
+    if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
+        h0 = float(np.median(np.diff(t)))
     step = hs.nominal_step(h0)
     n = hs.state_size
     nsamp = t.size

@@ -1,0 +1,138 @@
+"""Throughput of a 2DOF response spectrum on 1 and on 2 cores (a script, not a test).
+
+    python benchmarks/sweep.py            # 100 periods x 44 far-field components x 5 aspect ratios
+    python benchmarks/sweep.py --quick    # 10 x 44 x 2
+    python benchmarks/sweep.py --cores 1,2,4 --dask
+
+The system is the 10-story shear building of the paper on a rocking foundation (base of
+one floor mass), surrogate model with one mode (2DOF), T_1 from 0.2 to 4 s, h*_1/B from
+3 to 11, the FEMA P695 far-field records unscaled. Every row runs the whole grid through
+:func:`rockflex.sweep` with chunk files written to a fresh folder (what
+``rockflex spectrum`` does), and checks that the results are identical to the first
+row's ("identical") (one-time costs — imports, loading the compiled engine — are paid before the
+timing, also on the Dask workers). "engine" is the bare loop over ``run_hybrid`` (one HybridSystem per system
+point, no chunks, no files) on one core: the ceiling the sweep machinery is measured
+against.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+import warnings
+
+import numpy as np
+
+
+def spec(quick: bool) -> dict:
+    n_periods, ratios = (10, [3.0, 11.0]) if quick else (100, [3.0, 5.0, 7.0, 9.0, 11.0])
+    return {"system": {"building": {"kind": "shear", "stories": 10, "story_height": 3.0, "story_mass": 1e5,
+                                    "damping": 0.05},
+                       "base": {"kind": "foundation", "mass": 1e5}},
+            "sweep": {"period": {"start": 0.2, "stop": 4.0, "num": n_periods}, "aspect_ratio": ratios},
+            "records": {"suite": "far-field"},
+            "model": {"kind": "surrogate", "modes": 1}}
+
+
+def engine_only(s) -> tuple[float, int]:
+    import rockflex as rf
+    from rockflex.simulate import run_hybrid
+    from rockflex.sweep import _build_system
+    n = 0
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for idx in np.ndindex(*[len(a[2]) for a in s.axes]):
+            hs = rf.HybridSystem(_build_system(s, idx), 1)
+            for rec in s.records:
+                run_hybrid(hs, rec, series=False, energy=False)
+                n += 1
+    return time.perf_counter() - t0, n
+
+
+def warm():
+    """Import rockflex and load the compiled engine (and the NetCDF writer) in this
+    process: the one-time costs that the rows below should not measure."""
+    import tempfile
+    import numpy as np
+    import xarray as xr
+    import rockflex as rf
+    rf.simulate(rf.system_from_dict(rf.preset("section3-foundation")), rf.sine_pulse(1.0, 1.0, dt=0.01),
+                series=False, energy=False)
+    with tempfile.TemporaryDirectory() as d:
+        xr.Dataset({"a": ("x", np.zeros(2))}).to_netcdf(f"{d}/warm.nc")
+    return True
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="10 periods x 44 records x 2 aspect ratios")
+    ap.add_argument("--cores", default="1,2", help="comma-separated worker counts (default 1,2)")
+    ap.add_argument("--dask", action="store_true", help="also run on a dask LocalCluster of the largest count")
+    ap.add_argument("--no-engine", action="store_true", help="skip the engine-only row")
+    args = ap.parse_args(argv)
+
+    import xarray as xr
+    from rich.console import Console
+    from rich.table import Table
+
+    import rockflex as rf
+    from rockflex import sweep as sw
+
+    t0 = time.perf_counter()
+    s = sw.spec_from_dict(spec(args.quick))
+    load = time.perf_counter() - t0
+    warm()                    # forked workers inherit the loaded engine
+    cores = [int(c) for c in args.cores.split(",")]
+    rows, reference = [], None
+    if not args.no_engine:
+        cpu0 = time.process_time()
+        secs, n = engine_only(s)
+        rows.append(("engine", 1, n, secs, n / secs, None, "-", time.process_time() - cpu0))
+    base_rate = None
+    runs = [(f"sweep {c} core{'s' * (c > 1)}", c, None) for c in cores]
+    if args.dask:
+        runs.append((f"dask {max(cores)} workers", max(cores), "dask"))
+    for label, c, kind in runs:
+        cpu0 = os.times()
+        with tempfile.TemporaryDirectory() as out:
+            if kind == "dask":
+                from distributed import Client, LocalCluster
+                with LocalCluster(n_workers=c, threads_per_worker=1, dashboard_address=None) as cl, Client(cl) as client:
+                    client.run(warm)
+                    ds, info = sw._sweep(s, out=out, client=client)
+            else:
+                ds, info = sw._sweep(s, out=out, workers=c)
+        if reference is None:
+            reference, same = ds, "-"
+        else:
+            same = "yes" if ds.identical(reference) else "NO"
+        cpu1 = os.times()
+        cpu = None if kind == "dask" else sum(getattr(cpu1, k) - getattr(cpu0, k)
+                                               for k in ("user", "system", "children_user", "children_system"))
+        rate = info["rate"]
+        if c == 1 and base_rate is None:
+            base_rate = rate
+        eff = None if base_rate is None else rate / (c * base_rate)
+        rows.append((label, c, info["units"], info["seconds"], rate, eff, same, cpu))
+
+    con = Console(width=max(120, Console().width))
+    table = Table(title=f"2DOF spectrum: {s.shape[0]} periods x {s.shape[1]} aspect ratios x {s.shape[2]} records"
+                        f" = {s.size} analyses (records loaded in {load:.1f} s)")
+    for col in ("run", "cores", "analyses", "wall s", "analyses/s", "parallel efficiency", "CPU s",
+                "analyses/CPU-s", "identical"):
+        table.add_column(col, justify="right")
+    for label, c, n, secs, rate, eff, same, cpu in rows:
+        table.add_row(label, str(c), str(n), f"{secs:.2f}", f"{rate:,.0f}", "-" if eff is None else f"{eff:.0%}",
+                      "-" if cpu is None else f"{cpu:.1f}", "-" if cpu is None else f"{n / cpu:,.0f}", same)
+    con.print(table)
+    load = os.getloadavg()
+    con.print(f"load average at the end {load[0]:.1f} on {os.cpu_count()} CPUs (other processes distort the "
+              f"wall-clock rates; CPU s counts this process and its worker processes)")
+    con.print(f"overturned: {float(reference['overturned'].mean()):.1%} of the analyses; "
+              f"chunks of {sw.default_chunk_size(s.size)} analyses")
+
+
+if __name__ == "__main__":
+    main()
