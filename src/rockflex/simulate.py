@@ -67,13 +67,19 @@ class Response:
     overturning_time: float | None
     uplifts: int
     impacts: int
-    events: list
     energy_balance_error: float | None
     energy: dict | None
     warnings: list
     hybrid: HybridSystem = field(repr=False)
     record: Record = field(repr=False)
     _series: tuple | None = field(default=None, repr=False)
+    _events: tuple = field(default=((), (), ()), repr=False)
+
+    @cached_property
+    def events(self) -> list:
+        """The events of the run, in order: a list of :class:`Event`."""
+        t, k, p = self._events
+        return [Event(float(t[i]), integrator.EVENT_NAMES[k[i]], int(p[i])) for i in range(len(t))]
 
     # -- time series --------------------------------------------------------------
 
@@ -245,7 +251,6 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         if status == integrator.OK:
             break
         cap *= 4
-    events = [Event(float(ev_t[i]), integrator.EVENT_NAMES[ev_k[i]], int(ev_p[i])) for i in range(n_ev)]
     t_ov = float(ev_t[n_ev - 1]) if overturned else None
     energy_terms = err = None
     if energy:
@@ -262,5 +267,5 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     return Response(model=model, modes=hs.modes, theta_max=float(peaks[0]),
                     roof_displacement_max=float(peaks[1]), base_shear_max=float(peaks[2]),
                     overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[0]),
-                    impacts=int(counts[1]), events=events, energy_balance_error=err,
+                    impacts=int(counts[1]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]), energy_balance_error=err,
                     energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers)
