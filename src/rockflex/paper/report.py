@@ -78,9 +78,9 @@ def run_paper(out_dir, *, quick: bool = False, el_centro=None, northridge=None, 
 
     t_start = time.perf_counter()
     sections = []
-    total_units = 3 + (len(suite) if suite else 0) + 1
+    total_units = None                     # §3 and §4 report a few steps each; §5 one per record
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed} steps"),
                   TimeElapsedColumn(), disable=not show_progress, transient=False) as progress:
         task = progress.add_task("paper studies", total=total_units)
 
@@ -92,14 +92,11 @@ def run_paper(out_dir, *, quick: bool = False, el_centro=None, northridge=None, 
             t0 = time.perf_counter()
             mod = _load_section(name)
             kwargs = {"suite": suite, "workers": workers} if name == "section5" else {}
-            res = mod.run(work, quick=quick, records=records, progress=(tick if name == "section5" else None),
-                          **kwargs)
+            res = mod.run(work, quick=quick, records=records, progress=tick, **kwargs)
             res["seconds"] = time.perf_counter() - t0
             res["title"] = title
             res["name"] = name
             sections.append(res)
-            if name != "section5":
-                tick()
     wall = time.perf_counter() - t_start
     doc = _write_report(work, sections, records, quick=quick, wall=wall, suite=suite)
     # publish: move the finished files into place (nothing half-written is left in out)
