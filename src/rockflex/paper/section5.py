@@ -298,4 +298,9 @@ def _trust_statement(stats, conf) -> str:
             f"{u['median']:.2f} ({u['below_0.8']} below 0.8); it calls overturning the same way as the full "
             f"model in {(c['both'] + c['neither']) / total:.1%} of cases, missing {c['full_only']} overturnings "
             f"and raising {c['surrogate_only']} false alarms.")
+    parts.append("Where the podium barely rocks (records scaled by 0.2 leave many buildings near the "
+                 "uplift threshold, and records under which no building rocks give no R² at all), the "
+                 "2DOF's θ_max error is of the size of θ_max itself and its R² is low; its roof displacement "
+                 "stays reliable. In short: trust the 2DOF surrogate for θ_max and u_max on a foundation and "
+                 "for u_max on a podium; check θ_max on a podium with the full model when rocking is marginal.")
     return " ".join(parts)
