@@ -3,6 +3,7 @@
     python benchmarks/sweep.py            # 100 periods x 44 far-field components x 5 aspect ratios
     python benchmarks/sweep.py --quick    # 10 x 44 x 2
     python benchmarks/sweep.py --cores 1,2,4 --dask
+    python benchmarks/sweep.py --model full   # the same sweep with the full 10-story model
 
 The system is the 10-story shear building of the paper on a rocking foundation (base of
 one floor mass), surrogate model with one mode (2DOF), T_1 from 0.2 to 4 s, h*_1/B from
@@ -25,14 +26,14 @@ import warnings
 import numpy as np
 
 
-def spec(quick: bool) -> dict:
+def spec(quick: bool, model: str = "surrogate") -> dict:
     n_periods, ratios = (10, [3.0, 11.0]) if quick else (100, [3.0, 5.0, 7.0, 9.0, 11.0])
     return {"system": {"building": {"kind": "shear", "stories": 10, "story_height": 3.0, "story_mass": 1e5,
                                     "damping": 0.05},
                        "base": {"kind": "foundation", "mass": 1e5}},
             "sweep": {"period": {"start": 0.2, "stop": 4.0, "num": n_periods}, "aspect_ratio": ratios},
             "records": {"suite": "far-field"},
-            "model": {"kind": "surrogate", "modes": 1}}
+            "model": {"kind": "surrogate", "modes": 1} if model == "surrogate" else {"kind": "full"}}
 
 
 def engine_only(s) -> tuple[float, int]:
@@ -71,6 +72,8 @@ def main(argv=None):
     ap.add_argument("--cores", default="1,2", help="comma-separated worker counts (default 1,2)")
     ap.add_argument("--dask", action="store_true", help="also run on a dask LocalCluster of the largest count")
     ap.add_argument("--no-engine", action="store_true", help="skip the engine-only row")
+    ap.add_argument("--model", choices=["surrogate", "full"], default="surrogate",
+                    help="the 2DOF surrogate (default) or the full 10-story model")
     args = ap.parse_args(argv)
 
     import xarray as xr
@@ -81,7 +84,7 @@ def main(argv=None):
     from rockflex import sweep as sw
 
     t0 = time.perf_counter()
-    s = sw.spec_from_dict(spec(args.quick))
+    s = sw.spec_from_dict(spec(args.quick, args.model))
     load = time.perf_counter() - t0
     warm()                    # forked workers inherit the loaded engine
     cores = [int(c) for c in args.cores.split(",")]
