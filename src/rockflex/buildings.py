@@ -281,7 +281,10 @@ def _number(field: str, value) -> float:
     """A finite real number; JSON strings and booleans are not numbers."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InputError(field, f"must be a number, got {value!r}")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise InputError(field, f"is too large: {str(value)[:20]}…") from None
     if not np.isfinite(x):
         raise InputError(field, f"must be finite, got {value!r}")
     return x
@@ -320,9 +323,13 @@ def _entry(field: str, value, *index) -> float:
     where = "][".join(str(i) for i in index)
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InputError(field, f"entry [{where}] must be a number, got {value!r}")
-    if not np.isfinite(value):
+    try:
+        x = float(value)
+    except OverflowError:
+        raise InputError(field, f"entry [{where}] is too large: {str(value)[:20]}…") from None
+    if not np.isfinite(x):
         raise InputError(field, f"entry [{where}] must be finite, got {value!r}")
-    return float(value)
+    return x
 
 
 def _matrix(field: str, value) -> np.ndarray:

@@ -202,11 +202,13 @@ def _fortran_values(tokens: list[str], where: str) -> np.ndarray:
         try:
             values.append(float(tok))
         except ValueError:
-            if not re.fullmatch(f"(?:{_NUM})+", tok):
+            # glued fields: the greedy left-to-right matches must cover the token exactly
+            # (a nested-quantifier fullmatch backtracks exponentially on long digit runs)
+            parts = re.findall(_NUM, tok)
+            if "".join(parts) != tok:
                 raise InputError("record",
                                  f"{where}: cannot read {tok[:20]!r} as a number") from None
-            values.extend(float(m.replace("D", "E").replace("d", "e"))
-                          for m in re.findall(_NUM, tok))
+            values.extend(float(m.replace("D", "E").replace("d", "e")) for m in parts)
     return np.array(values, dtype=np.float64)
 
 
