@@ -33,3 +33,9 @@ def test_huge_integer_in_a_system_file():
     for d in docs + [doc]:
         with pytest.raises(rf.InputError):
             system_from_dict(d)
+
+
+def test_huge_story_count_is_refused():
+    doc = tomllib.loads((DATA / "huge-story-count.toml").read_text())
+    with pytest.raises(rf.InputError, match="building.stories"):
+        system_from_dict(doc)

@@ -191,6 +191,9 @@ class Building:
         return Building(self.mass, self.stiffness * scale, self.heights, self.damping, self.kind)
 
 
+MAX_STORIES = 1000
+"""Largest number of stories of a uniform building (its dense eigenproblem stays quick)."""
+
 # ----------------------------------------------------------------------------------
 # Uniform buildings
 # ----------------------------------------------------------------------------------
@@ -253,6 +256,8 @@ def uniform_building(kind: str, stories: int, period: float, *, story_height: fl
     stories = _integer("building.stories", stories)
     if stories < 1:
         raise InputError("building.stories", f"a building needs at least one story, got {stories}")
+    if stories > MAX_STORIES:
+        raise InputError("building.stories", f"at most {MAX_STORIES} stories, got {stories}")
     story_height = _positive("building.story_height", story_height)
     story_mass = _positive("building.story_mass", story_mass)
     if kind == "shear":
