@@ -122,8 +122,10 @@ def test_resume_after_kill(serial, folder, tmp_path):
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
+    err = proc.stderr.read().decode()[-2000:]
+    proc.stderr.close()
     done = sorted(chunks.glob("chunk-*.nc"))
-    assert 2 <= len(done) < 96, proc.stderr.read().decode()[-2000:]
+    assert 2 <= len(done) < 96, err
     before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in done}
     ds, info = sw._sweep(sw.load_spec(tmp_path / "spec.json"), out=out, workers=1)
     assert info["reused_chunks"] == len(done) and info["computed_chunks"] == 96 - len(done)
