@@ -288,6 +288,23 @@ def _fast_step(E, C0, C1, CC, sgn, y, u0, u1, out):
 
 
 @njit(cache=True)
+def _fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
+    """One nominal step (out ← y after it) and four outputs Re(r·out), in one pass."""
+    a = 0.0
+    b = 0.0
+    c = 0.0
+    d = 0.0
+    for i in range(y.size):
+        v = E[i] * y[i] + C0[i] * u0 + C1[i] * u1 + sgn * CC[i]
+        out[i] = v
+        a += ra[i].real * v.real - ra[i].imag * v.imag
+        b += rb[i].real * v.real - rb[i].imag * v.imag
+        c += rc[i].real * v.real - rc[i].imag * v.imag
+        d += rd[i].real * v.real - rd[i].imag * v.imag
+    return a, b, c, d
+
+
+@njit(cache=True)
 def _fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, damp, work):
     """∫ input power, ∫ damping power and ∫ |input power| over one nominal step, at
     precomputed quadrature nodes (times GT, weights GW)."""
@@ -400,6 +417,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
         slope = (u1 - u0) / h
         # a nominal step, to the precision of the time stamps themselves
         nominal = abs(h - h0) <= 1e-12 * h0 + 8.0 * 2.220446049250313e-16 * abs(time[j + 1])
+        fast = False                   # the step went by the fast path (outputs in hand)
         tc = 0.0                       # time into the step
         while True:
             if phase != p:
@@ -413,12 +431,14 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 mo_rate_p = mo_rate_row[0]
             # ---- fast path: a whole nominal step that starts no phase ------------
             if tc == 0.0 and nominal and not fresh:
-                _fast_step(E_p, C0_p, C1_p, CC_p, sgn, y, u0, u1, ynew)
                 suspect = -1
                 if p == 0:
-                    mo1 = _dot_re(rows[OUT_MO], ynew) + mo_ground * u1
-                    dmo1 = (_dot_re(mo_rate_p, ynew) + mo_rate_beta[0] * u1
-                            + mo_ground * slope)
+                    mo1, dmo1, roof1, vb1 = _fast_step_outputs(E_p, C0_p, C1_p, CC_p, sgn, y, u0, u1, ynew,
+                                                               rows[OUT_MO], mo_rate_p, rows[OUT_ROOF],
+                                                               rows[OUT_SHEAR])
+                    mo1 += mo_ground * u1
+                    dmo1 += mo_rate_beta[0] * u1 + mo_ground * slope
+                    th1 = 0.0
                     if uplift_armed:
                         if (mo1 - m_r > 0.0 or -mo1 - m_r > 0.0
                                 or _hermite_may_cross(mo_prev - m_r, dmo_prev, mo1 - m_r, dmo1, h)
@@ -427,8 +447,9 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                     elif mo1 - m_r < 0.0 and -mo1 - m_r < 0.0:
                         uplift_armed = True
                 else:
-                    th1 = _dot_re(rows[OUT_THETA], ynew)
-                    thd1 = _dot_re(rows[OUT_THETA_DOT], ynew)
+                    th1, thd1, roof1, vb1 = _fast_step_outputs(E_p, C0_p, C1_p, CC_p, sgn, y, u0, u1, ynew,
+                                                               rows[OUT_THETA], rows[OUT_THETA_DOT],
+                                                               rows[OUT_ROOF], rows[OUT_SHEAR])
                     if (-sgn * th1 > 0.0 or sgn * th1 - theta_ov > 0.0
                             or _hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)
                             or _hermite_may_cross(sgn * th_prev - theta_ov, sgn * thd_prev, sgn * th1 - theta_ov,
@@ -447,6 +468,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                         mo_prev, dmo_prev = mo1, dmo1
                     else:
                         th_prev, thd_prev = th1, thd1
+                    fast = True
                     break
             # ---- general path: from tc to the end of the step, guards located ----
             counts[2] += 1
@@ -582,14 +604,16 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             gam = gam_rock if p == 1 else zero
             E_p, C0_p, C1_p, CC_p = E[p], C0[p], C1[p], CC[p]
             EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p], A0[p], A1[p], AC[p], Vvel[p]
-        if p == 1:
-            th = _dot_re(rows[OUT_THETA], y)
-            if abs(th) > peaks[0]:
-                peaks[0] = abs(th)
-        roof = _dot_re(rows[OUT_ROOF], y)
+        if fast:
+            th, roof, vb = th1, roof1, vb1
+        else:
+            th = _dot_re(rows[OUT_THETA], y) if p == 1 else 0.0
+            roof = _dot_re(rows[OUT_ROOF], y)
+            vb = _dot_re(rows[OUT_SHEAR], y)
+        if abs(th) > peaks[0]:
+            peaks[0] = abs(th)
         if abs(roof) > peaks[1]:
             peaks[1] = abs(roof)
-        vb = _dot_re(rows[OUT_SHEAR], y)
         if abs(vb) > peaks[2]:
             peaks[2] = abs(vb)
         if store:
