@@ -49,27 +49,29 @@ _INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(13)])   # φ�
 
 
 @njit(cache=True, inline="always")
-def _phi(z, ez):
-    """φ₁(z), φ₂(z) given eᶻ, without cancellation near z = 0 (Horner series there)."""
-    if abs(z) < 0.25:
-        p1 = complex(_INV_FACT1[12])
-        p2 = complex(_INV_FACT2[12])
-        for m in range(11, -1, -1):
+def _exp_phi(z):
+    """eᶻ, φ₁(z), φ₂(z) without cancellation near z = 0: there by Horner's rule with as
+    many terms as |z| needs for full precision (and eᶻ = 1 + z φ₁(z))."""
+    r = abs(z)
+    if r < 0.25:
+        top = 12 if r > 1e-2 else (7 if r > 1e-4 else 4)
+        p1 = complex(_INV_FACT1[top])
+        p2 = complex(_INV_FACT2[top])
+        for m in range(top - 1, -1, -1):
             p1 = p1 * z + _INV_FACT1[m]
             p2 = p2 * z + _INV_FACT2[m]
-        return p1, p2
+        return 1.0 + z * p1, p1, p2
+    ez = np.exp(z)
     iz = 1.0 / z
     p1 = (ez - 1.0) * iz
-    return p1, (p1 - 1.0) * iz
+    return ez, p1, (p1 - 1.0) * iz
 
 
 @njit(cache=True)
 def _advance(lam, beta, gam, sgn, y0, tau, uc, slope, out):
     """out ← y(τ) from y0 (see module docstring)."""
     for i in range(lam.size):
-        z = lam[i] * tau
-        ez = np.exp(z)
-        p1, p2 = _phi(z, ez)
+        ez, p1, p2 = _exp_phi(lam[i] * tau)
         out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
 
 
