@@ -166,6 +166,24 @@ def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json o
 
 
 @app.command()
+def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name (a foundation)"),
+             out: Path = typer.Option(..., "--out", help="the OpenSeesPy script to write (.py)")):
+    """Export a building on a rocking foundation as a runnable OpenSeesPy script.
+
+    `python model.py` prints the fixed-base periods as JSON; `python model.py --record FILE
+    [--scale S] [--dt DT]` runs the time history (see docs/opensees.md)."""
+    from .opensees import export_opensees
+
+    s = _system(system)
+    if out.suffix.lower() != ".py":
+        raise InputError("out", f"the script must end in .py, got {out.name!r}")
+    if not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise InputError("out", f"folder does not exist: {out.parent}")
+    export_opensees(s, out)
+    _console().print(f"wrote {out}")
+
+
+@app.command()
 def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for figures and the report"),
           quick: bool = typer.Option(False, "--quick", help="reduced grids and building counts (~1 min)"),
           el_centro: Optional[str] = typer.Option(None, "--el-centro", help="record file or name replacing El Centro"),

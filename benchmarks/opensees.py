@@ -1,0 +1,592 @@
+"""rockflex's full model against OpenSeesPy (a script, not a test).
+
+    python benchmarks/opensees.py                  # 8 buildings x 5 records + the studies (~10 min, 2 cores)
+    python benchmarks/opensees.py --quick          # 2 buildings x 2 records, no studies (~1 min)
+    python benchmarks/opensees.py --out fig.png --jobs 2 --json results.json
+
+What it runs
+    Buildings: shear and flexural, 5 and 15 stories (T_1 = 0.1 N s, story height 3 m,
+    floors of 1e5 kg, ζ = 5 %), on a rocking foundation with h*_1/B = 3 and 6 and a base
+    of one floor mass. Records: five FEMA P695 far-field components of five different
+    earthquakes (FF01a Northridge, FF06a Imperial Valley, FF14a Loma Prieta, FF17a
+    Superstition Hills, FF22a Friuli), cut 5 s after 95 % of their Arias intensity (both
+    programs get the same cut record). Each record is scaled, per building, to
+    ``--intensity`` (default 3) times the smallest scale at which rockflex's building
+    uplifts (bisection on rockflex's full model).
+
+    rockflex: ``rf.simulate(system, record, model="full", series=False)``, the compiled
+    engine loaded beforehand, best of ``--repeat`` runs.
+    OpenSees: the script of :func:`rockflex.opensees.export_opensees`, run as
+    ``python model.py --record FILE --scale S --dt DT``, the time step halved from the
+    record's until θ_max changes by less than 2 %; the reported value is the finer run's,
+    the reported wall time the coarser (converged) run's — the fairest time for OpenSees.
+    Two contact models: elastic ENT springs (the export's default) and the same springs
+    with damping ζ_c = 1 in contact (``contact_damping=1``), which makes the impact
+    perfectly plastic vertically, as VVEL is.
+
+Studies (not with --quick): contact stiffness (``contact_ratio`` 5…80), P-Δ
+(``gravity="p-delta"``), OpenSees' ``modalDamping`` instead of rockflex's damping, and
+the loss per impact in free rocking after a pulse (VVEL vs elastic vs damped contact).
+
+Columns: θ_max and roof displacement of both, their ratios (OpenSees / rockflex), the
+converged step, wall times (rockflex: ``simulate`` with set-up; OpenSees: its transient
+analysis alone) and their ratio, rockflex's impacts, and ``N_min``: the smallest vertical
+reaction of rockflex's pivot over the weight, ``1 + (B/g) d²|θ|/dt²`` — negative where a
+no-tension contact would let the base lift off both pivots. For the cases that differ by
+more than 2 %, the time at which θ(t) of the two programs part.
+
+Output: a table on stdout, the figure (``--out``, default benchmarks/out/opensees.png:
+θ_max rockflex vs OpenSees, both contact models, ±20 % band) and a JSON file of every
+number (``--json``, default beside the figure).
+"""
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+import rockflex as rf
+from rockflex.opensees import export_opensees, run_model, write_record
+
+RECORDS = ["FF01a", "FF06a", "FF14a", "FF17a", "FF22a"]
+TOLERANCE = 0.02          # time-step convergence of OpenSees' θ_max
+MAX_HALVINGS = 5
+AGREEMENT = 0.20          # the θ_max target
+
+
+# --------------------------------------------------------------------------- inputs
+def building_dict(kind: str, stories: int, aspect: float) -> dict:
+    return {"building": {"kind": kind, "stories": stories, "period": 0.1 * stories, "story_height": 3.0,
+                         "story_mass": 1.0e5, "damping": 0.05},
+            "base": {"kind": "foundation", "aspect_ratio": aspect, "mass": 1.0e5}}
+
+
+def buildings(quick: bool) -> list[tuple[str, dict]]:
+    if quick:
+        grid = [("shear", 5, 6.0), ("flexural", 15, 3.0)]
+    else:
+        grid = [(k, n, a) for k in ("shear", "flexural") for n in (5, 15) for a in (3.0, 6.0)]
+    return [(f"{k} {n}st h/B={a:g}", building_dict(k, n, a)) for k, n, a in grid]
+
+
+def cut_record(name: str) -> rf.Record:
+    """The FEMA P695 component, cut 5 s after 95 % of its Arias intensity."""
+    rec = rf.get_record(name)
+    ia = np.cumsum(rec.acceleration**2)
+    end = rec.time[np.searchsorted(ia, 0.95 * ia[-1])] + 5.0
+    keep = rec.time <= end
+    return rf.Record(rec.time[keep], rec.acceleration[keep], name=rec.name, event=rec.event, station=rec.station)
+
+
+def uplift_scale(system, record, rel: float = 1e-3) -> float:
+    """Smallest scale at which rockflex's full model uplifts (bisection)."""
+    def lifts(s):
+        return rf.simulate(system, record, model="full", scale=s, series=False, energy=False).uplifts > 0
+    lo, hi = 0.0, 1.0
+    while not lifts(hi):
+        lo, hi = hi, 2.0 * hi
+    while hi - lo > rel * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if lifts(mid) else (mid, hi)
+    return hi
+
+
+def time_rockflex(system, record, scale, repeat, energy=False):
+    """rockflex's full model, best of ``repeat`` runs [s]; ``energy`` adds the energy
+    balance (a diagnostic OpenSees does not compute)."""
+    best, resp = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        resp = rf.simulate(system, record, model="full", scale=scale, series=False, energy=energy)
+        best = min(best, time.perf_counter() - t0)
+    return resp, best
+
+
+def time_engine(system, record, scale, repeat):
+    """rockflex's engine alone: ``run_hybrid`` on a prepared HybridSystem (what sweeps
+    do: the eigendecompositions of the phases are made once per system) [s]."""
+    from rockflex.simulate import run_hybrid
+    hs = rf.HybridSystem(system, system.building.stories)
+    hs.eigen()
+    scaled = record.scaled(scale)
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        run_hybrid(hs, scaled, model="full", series=False, energy=False)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def pivot_reaction(system, record, scale):
+    """Smallest vertical reaction of the pivot while rockflex's building rocks, over its
+    weight: ``N / (m_t g) = 1 + (B/g) d²|θ|/dt²`` (all masses rise by ``B|θ|``). rockflex's
+    pivot is a hinge that can pull; a negative N is where a no-tension contact (OpenSees)
+    lets the base lift off both pivots. Returns (min N/(m_t g), first time N < 0 or None)."""
+    r = rf.simulate(system, record, model="full", scale=scale, series=True, energy=False)
+    t, thd, piv = r.time, r.theta_dot, r.pivot
+    dt = np.diff(t)
+    same = (piv[1:] == piv[:-1]) & (piv[1:] != 0) & (dt > 1e-9)
+    if not same.any():
+        return None, None
+    acc = np.diff(thd)[same] / dt[same] * piv[1:][same]          # d²|θ|/dt²
+    ratio = 1.0 + system.half_width * acc / rf.G
+    tm = (0.5 * (t[1:] + t[:-1]))[same]
+    negative = np.flatnonzero(ratio < 0.0)
+    return float(ratio.min()), (float(tm[negative[0]]) if negative.size else None)
+
+
+# --------------------------------------------------------------------------- OpenSees
+def converge(script, record_file, scale, dt0, timeout=3600):
+    """Halve OpenSees' step from dt0 until θ_max and the roof displacement both change
+    by less than TOLERANCE (θ_max alone can agree by chance between two coarse steps)."""
+    runs = [run_model(script, record_file, scale=scale, dt=dt0, timeout=timeout)]
+
+    def close(a, b, key):
+        return abs(a[key] - b[key]) <= TOLERANCE * abs(b[key])
+
+    for _ in range(MAX_HALVINGS):
+        runs.append(run_model(script, record_file, scale=scale, dt=runs[-1]["dt"] / 2, timeout=timeout))
+        if close(runs[-2], runs[-1], "theta_max") and close(runs[-2], runs[-1], "roof_displacement_max"):
+            break
+    coarse, fine = runs[-2], runs[-1]
+    converged = close(coarse, fine, "theta_max") and close(coarse, fine, "roof_displacement_max")
+    return {"theta_max": fine["theta_max"], "roof_displacement_max": fine["roof_displacement_max"],
+            "dt": coarse["dt"], "seconds": coarse["seconds"], "converged": converged,
+            "overturned": fine["overturned"], "failed": any(r["failed"] for r in runs),
+            "runs": [{k: r[k] for k in ("dt", "theta_max", "roof_displacement_max", "seconds", "steps",
+                                         "rescued_steps", "failed", "overturned", "uplifted")} for r in runs]}
+
+
+def pool_map(fn, jobs: dict, workers: int) -> dict:
+    with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+        futures = {key: pool.submit(fn, *args) for key, args in jobs.items()}
+        out = {}
+        for key, f in futures.items():
+            out[key] = f.result()
+        return out
+
+
+# --------------------------------------------------------------------------- studies
+def free_rocking(folder: Path, workers: int) -> dict:
+    """Loss per impact: a stiff squat building (10-story shear, T_1 = 0.2 s, h*_1/B = 3,
+    m_t B²/I_θ = 0.12) set rocking by one cycle of a 1 s sine pulse at twice its uplift
+    scale, then rocking freely; the successive peaks of |θ| with rockflex's VVEL,
+    OpenSees' elastic contact and OpenSees' damped contact (the default), OpenSees at
+    dt = 0.5 ms."""
+    data = building_dict("shear", 10, 3.0)
+    data["building"]["period"] = 0.2
+    system = rf.system_from_dict(data)
+    pulse = rf.sine_pulse(1.0, 1.0, dt=0.002, duration=10.0)
+    scale = 2.0 * uplift_scale(system, pulse)
+    resp = rf.simulate(system, pulse, model="full", scale=scale, series=True)
+    rec_file = write_record(pulse, folder / "pulse.txt")
+    out = {"system": "shear 10st T1=0.2s h/B=3", "pulse": "sine, 1 s, 1 cycle", "scale": scale,
+           "vertical_energy_fraction": system.total_mass * system.half_width**2 / system.inertia,
+           "rockflex": {"theta_peaks": _peaks(resp.time, resp.theta), "impacts": resp.impacts}}
+    jobs = {}
+    for label, opts in (("elastic", {"contact_damping": 0.0}), ("damped", {})):
+        script = export_opensees(system, folder / f"free-{label}.py", **opts)
+        jobs[label] = (script, rec_file, scale)
+    out.update(pool_map(_series_peaks, jobs, workers))
+    for k in ("rockflex", "elastic", "damped"):
+        peaks = [p[1] for p in out[k]["theta_peaks"] if p[0] > 1.0 and p[1] > 0.05 * resp.theta_max]
+        out[k]["decay_per_half_cycle"] = float(np.exp(np.mean(np.diff(np.log(peaks))))) if len(peaks) > 1 else None
+    return out
+
+
+def _peaks(t, theta, count=10):
+    """The first ``count`` extrema of θ between zero crossings: (time, |θ|)."""
+    t, theta = np.asarray(t), np.asarray(theta)
+    out, start = [], None
+    sign = np.sign(theta)
+    i = 0
+    n = len(theta)
+    while i < n and len(out) < count:
+        if abs(theta[i]) > 1e-6:
+            j = i
+            while j < n and np.sign(theta[j]) == np.sign(theta[i]) and abs(theta[j]) > 1e-7:
+                j += 1
+            k = i + int(np.argmax(np.abs(theta[i:j])))
+            if abs(theta[k]) > 1e-5:
+                out.append([float(t[k]), float(abs(theta[k]))])
+            i = j
+        else:
+            i += 1
+    return out
+
+
+def _series_peaks(script, record_file, scale):
+    """Peaks of θ(t) of an exported model at dt = 0.5 ms."""
+    t, th = opensees_series(script, record_file, scale, 0.0005)
+    return {"theta_peaks": _peaks(t, th)}
+
+
+def opensees_series(script, record_file, scale, dt):
+    """θ(t) of an exported model (run in a child process, one step at a time)."""
+    code = f"""
+import importlib.util, json, sys
+spec = importlib.util.spec_from_file_location("model", {str(script)!r})
+m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m)
+ops = m.ops
+times, accel = m.read_record({str(record_file)!r})
+series = []
+orig = ops.analyze
+def analyze(n, dt=None):
+    if dt is None:
+        return orig(n)
+    for _ in range(n):
+        ok = orig(1, dt)
+        if ok != 0:
+            return ok
+        series.append((ops.getTime(), ops.nodeDisp(m.BASE, 3)))
+    return 0
+ops.analyze = analyze
+m.time_history(times, accel, {dt!r}, {scale!r})
+print(json.dumps(series))
+"""
+    import subprocess
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=3600)
+    lines = [line for line in proc.stdout.splitlines() if line.startswith("[")]
+    if proc.returncode != 0 or not lines:
+        raise RuntimeError(f"series run of {script} failed: {proc.stderr[-500:]}")
+    t, th = np.array(json.loads(lines[-1])).T
+    return t, th
+
+
+def divergence(case, threshold: float = 0.05) -> dict:
+    """θ(t) of both programs for one case (OpenSees at its finer converged step): the
+    first time they differ by more than ``threshold`` θ_max, and rockflex's last impact
+    before it (and the uplift that followed that impact)."""
+    system, record = case["_system"], case["_rec"]
+    dt = case["opensees_default"]["runs"][-1]["dt"]
+    t, th = opensees_series(case["_scripts"]["default"], case["_record"], case["scale"], dt)
+    resp = rf.simulate(system, record, model="full", scale=case["scale"], series=True, energy=False)
+    theta_os = -np.interp(resp.time, t, th)          # OpenSees θ is counter-clockwise positive
+    gap = np.abs(theta_os - resp.theta)
+    over = np.flatnonzero(gap > threshold * resp.theta_max)
+    out = {"threshold": threshold, "dt": dt, "_t": t, "_theta": -th, "_resp": resp}
+    if over.size == 0:
+        return out | {"time": None}
+    t_d = float(resp.time[over[0]])
+    impacts = [e.time for e in resp.events if e.kind == "impact" and e.time <= t_d]
+    out |= {"time": t_d, "impacts_before": len(impacts)}
+    if impacts:
+        t_i = impacts[-1]
+        after = [e.time for e in resp.events if e.kind == "uplift" and e.time >= t_i]
+        out |= {"last_impact": t_i, "after_impact": t_d - t_i,
+                "reuplift_after": (after[0] - t_i) if after else None}
+    return out
+
+
+def worst_case_figure(case, diverged: dict, path: Path):
+    """θ(t) of the case where OpenSees and rockflex differ most, impacts marked."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    resp = diverged["_resp"]
+    fig, ax = plt.subplots(figsize=(11, 4))
+    ax.plot(resp.time, resp.theta, "k-", lw=1.2, label="rockflex full model (VVEL)")
+    ax.plot(diverged["_t"], diverged["_theta"], "C0--", lw=1.0,
+            label=f"OpenSees, damped contact (default), dt = {diverged['dt']:g} s")
+    for e in resp.events:
+        if e.kind == "impact":
+            ax.axvline(e.time, color="C3", lw=0.5, alpha=0.6)
+    if diverged.get("time") is not None:
+        ax.axvline(diverged["time"], color="C2", lw=1.5, label="histories part (5 % of θ_max)")
+    busy = resp.time[np.abs(resp.theta) > 0]
+    if busy.size:
+        ax.set_xlim(max(0.0, busy[0] - 1.0), min(resp.time[-1], busy[-1] + 1.0))
+    ratio = case["opensees_default"]["theta_max"] / case["rockflex"]["theta_max"]
+    ax.set_title(f"{case['building']}, {case['record']} x {case['scale']:.2f}: θ_max ratio {ratio:.3f} "
+                 "(thin red lines: rockflex's impacts)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("θ [rad] (θ > 0: about the right pivot)")
+    ax.legend(fontsize=8)
+    ax.grid(True, lw=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+# --------------------------------------------------------------------------- main
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="2 buildings x 2 records, no studies")
+    p.add_argument("--out", default="benchmarks/out/opensees.png", help="figure (PNG)")
+    p.add_argument("--json", default=None, help="results (default: the figure's path with .json)")
+    p.add_argument("--jobs", type=int, default=2, help="OpenSees runs at a time (default 2)")
+    p.add_argument("--intensity", type=float, default=3.0, help="record scale / uplift scale (default 3)")
+    p.add_argument("--repeat", type=int, default=5, help="rockflex timing: best of (default 5)")
+    p.add_argument("--no-studies", action="store_true", help="skip the studies")
+    args = p.parse_args(argv)
+    warnings.simplefilter("ignore")
+    out_png = Path(args.out)
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    out_json = Path(args.json) if args.json else out_png.with_suffix(".json")
+    started = time.perf_counter()
+
+    folder = Path(tempfile.mkdtemp(prefix="rockflex-bench-"))
+    names = RECORDS[:2] if args.quick else RECORDS
+    records = {name: cut_record(name) for name in names}
+    record_files = {name: write_record(rec, folder / f"{name}.txt") for name, rec in records.items()}
+    elastic_records = [] if args.quick else names[:2]
+    systems = buildings(args.quick)
+    # warm the compiled engine (one-time costs are not what we measure)
+    rf.simulate(rf.system_from_dict(systems[0][1]), records[names[0]], model="full", series=False)
+
+    cases = []
+    for label, data in systems:
+        system = rf.system_from_dict(data)
+        stem = label.replace(" ", "_").replace("/", "")
+        scripts = {"default": export_opensees(system, folder / f"{stem}.py"),
+                   "elastic": export_opensees(system, folder / f"{stem}-elastic.py", contact_damping=0.0)}
+        for name, rec in records.items():
+            scale = args.intensity * uplift_scale(system, rec)
+            resp, seconds = time_rockflex(system, rec, scale, args.repeat, energy=False)
+            _, seconds_energy = time_rockflex(system, rec, scale, max(1, args.repeat // 2), energy=True)
+            seconds_engine = time_engine(system, rec, scale, args.repeat)
+            n_min, tensile = pivot_reaction(system, rec, scale)
+            cases.append({"building": label, "record": name, "scale": scale, "stories": system.building.stories,
+                          "theta_overturning": system.overturning_angle,
+                          "rockflex": {"theta_max": resp.theta_max, "roof_displacement_max": resp.roof_displacement_max,
+                                       "seconds": seconds, "seconds_with_energy": seconds_energy,
+                                       "seconds_engine": seconds_engine, "pivot_reaction_min": n_min,
+                                       "pivot_tensile_at": tensile,
+                                       "uplifts": resp.uplifts, "impacts": resp.impacts, "overturned": resp.overturned},
+                          "_scripts": scripts, "_record": record_files[name], "_dt": rec.dt,
+                          "_system": system, "_rec": rec})
+    print(f"rockflex done ({len(cases)} cases) in {time.perf_counter() - started:.0f} s; OpenSees ...", flush=True)
+
+    jobs = {}
+    for i, c in enumerate(cases):
+        for v in ("default", "elastic"):
+            if v == "default" or c["record"] in elastic_records:
+                jobs[(i, v)] = (c["_scripts"][v], c["_record"], c["scale"], c["_dt"])
+    order = sorted(jobs, key=lambda key: -cases[key[0]]["stories"] * (2 if key[1] == "elastic" else 1))
+    results = pool_map(converge, {key: jobs[key] for key in order}, args.jobs)
+    for (i, v), r in results.items():
+        cases[i][f"opensees_{v}"] = r
+    print(f"OpenSees done in {time.perf_counter() - started:.0f} s", flush=True)
+    # where OpenSees and rockflex differ by more than 2 %: when do the histories part?
+    outliers = [i for i, c in enumerate(cases)
+                if abs(c["opensees_default"]["theta_max"] / c["rockflex"]["theta_max"] - 1) > 0.02]
+    parted = pool_map(lambda i: divergence(cases[i]), {i: (i,) for i in outliers}, args.jobs)
+    for i, d in parted.items():
+        cases[i]["divergence"] = {k: v for k, v in d.items() if not k.startswith("_")}
+    worst = max(range(len(cases)),
+                key=lambda i: abs(cases[i]["opensees_default"]["theta_max"] / cases[i]["rockflex"]["theta_max"] - 1))
+    worst_png = out_png.with_name(out_png.stem + "-worst" + out_png.suffix)
+    worst_case_figure(cases[worst], parted.get(worst) or divergence(cases[worst]), worst_png)
+    print(f"divergence checks done in {time.perf_counter() - started:.0f} s", flush=True)
+
+    studies = {}
+    if not (args.quick or args.no_studies):
+        studies = run_studies(folder, records, args.jobs, args.intensity)
+        print(f"studies done in {time.perf_counter() - started:.0f} s", flush=True)
+
+    for c in cases:
+        for k in ("_scripts", "_record", "_dt", "_system", "_rec"):
+            c.pop(k)
+    summary = summarize(cases)
+    report(cases, summary, studies)
+    figure(cases, out_png)
+    doc = {"cases": cases, "summary": summary, "studies": studies,
+           "settings": {"records": names, "elastic_records": elastic_records, "intensity": args.intensity,
+                        "tolerance": TOLERANCE, "jobs": args.jobs, "openseespy": _openseespy_version(),
+                        "cpus": os.cpu_count(), "wall_seconds": time.perf_counter() - started}}
+    out_json.write_text(json.dumps(doc, indent=1, default=float))
+    print(f"figures: {out_png}, {worst_png}   numbers: {out_json}   total {time.perf_counter() - started:.0f} s")
+
+
+def _openseespy_version():
+    try:
+        from importlib.metadata import version
+        return version("openseespy")
+    except Exception:                               # pragma: no cover
+        return None
+
+
+STUDY_VARIANTS = {
+    "contact_ratio=5": {"contact_ratio": 5.0},
+    "contact_ratio=10": {"contact_ratio": 10.0},
+    "contact_ratio=20 (default)": {},
+    "contact_ratio=40": {"contact_ratio": 40.0},
+    "contact_ratio=80": {"contact_ratio": 80.0},
+    "elastic contact (contact_damping=0)": {"contact_damping": 0.0},
+    "contact_damping=0.3": {"contact_damping": 0.3},
+    "gravity=p-delta": {"gravity": "p-delta"},
+    "damping=modal (OpenSees modalDamping)": {"damping": "modal"},
+}
+
+
+def run_studies(folder: Path, records: dict, workers: int, intensity: float) -> dict:
+    """One building (10-story shear, h*_1/B = 6), two records, the export's options
+    varied one at a time; and the free-rocking loss per impact."""
+    label, data = "shear 10st h/B=6", building_dict("shear", 10, 6.0)
+    system = rf.system_from_dict(data)
+    names = ["FF01a", "FF14a"]
+    scripts = {v: export_opensees(system, folder / f"study-{i}.py", **o)
+               for i, (v, o) in enumerate(STUDY_VARIANTS.items())}
+    cases, jobs = {}, {}
+    for name in names:
+        rec = records.get(name) or cut_record(name)
+        rfile = write_record(rec, folder / f"study-{name}.txt")
+        scale = intensity * uplift_scale(system, rec)
+        resp = rf.simulate(system, rec, model="full", scale=scale, series=False)
+        cases[name] = {"scale": scale, "rockflex": {"theta_max": resp.theta_max,
+                                                     "roof_displacement_max": resp.roof_displacement_max,
+                                                     "impacts": resp.impacts}}
+        for v, sc in scripts.items():
+            jobs[(name, v)] = (sc, rfile, scale, rec.dt)
+    res = pool_map(converge, jobs, workers)
+    for (name, v), r in res.items():
+        cases[name][v] = r
+    return {"building": label, "variants": STUDY_VARIANTS, "cases": cases,
+            "free_rocking": free_rocking(folder, workers)}
+
+
+def summarize(cases) -> dict:
+    out = {}
+    for v in ("default", "elastic"):
+        sel = [c for c in cases if f"opensees_{v}" in c]
+        if not sel:
+            continue
+        th = np.array([c[f"opensees_{v}"]["theta_max"] / c["rockflex"]["theta_max"] for c in sel])
+        roof = np.array([c[f"opensees_{v}"]["roof_displacement_max"] / c["rockflex"]["roof_displacement_max"]
+                         for c in sel])
+        speed = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds"] for c in sel])
+        speed_e = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds_with_energy"] for c in sel])
+        speed_g = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds_engine"] for c in sel])
+        tensile = np.array([c["rockflex"]["pivot_tensile_at"] is not None for c in sel])
+        out[v] = {"cases": len(sel), "converged": int(sum(c[f"opensees_{v}"]["converged"] for c in sel)),
+                  "theta_ratios": th.tolist(),
+                  "theta_ratio_min": th.min(), "theta_ratio_max": th.max(),
+                  "theta_ratio_median": float(np.median(th)),
+                  "theta_within_20pct": int(np.sum(np.abs(th - 1) <= AGREEMENT)),
+                  "theta_within_2pct": int(np.sum(np.abs(th - 1) <= 0.02)),
+                  "roof_ratio_min": roof.min(), "roof_ratio_max": roof.max(),
+                  "roof_ratio_median": float(np.median(roof)),
+                  "speedup_min": speed.min(), "speedup_median": float(np.median(speed)), "speedup_max": speed.max(),
+                  "speedup_with_energy_min": speed_e.min(), "speedup_with_energy_median": float(np.median(speed_e)),
+                  "speedup_engine_min": speed_g.min(), "speedup_engine_median": float(np.median(speed_g)),
+                  "pivot_tensile_cases": int(tensile.sum()),
+                  "theta_within_2pct_compressive_pivot": int(np.sum((np.abs(th - 1) <= 0.02) & ~tensile)),
+                  "theta_within_2pct_tensile_pivot": int(np.sum((np.abs(th - 1) <= 0.02) & tensile)),
+                  "theta_worst_compressive_pivot": float(np.max(np.abs(th[~tensile] - 1))) if (~tensile).any() else None}
+    return out
+
+
+def report(cases, summary, studies):
+    head = (f"{'building':<22} {'rec':<6} {'scale':>6} {'θ rockflex':>10} {'θ OpenSees':>10} {'ratio':>6} "
+            f"{'elastic':>7} {'roof rf':>8} {'ratio':>6} {'dt OS':>8} {'t rf ms':>8} {'t OS s':>7} "
+            f"{'speedup':>8} {'impacts':>7} {'N_min':>6}")
+    print(head)
+    print("-" * len(head))
+    for c in cases:
+        r, d = c["rockflex"], c["opensees_default"]
+        e = c.get("opensees_elastic")
+        el = f"{e['theta_max'] / r['theta_max']:7.3f}" if e else f"{'':7}"
+        flag = "" if d["converged"] and (e is None or e["converged"]) else "  (dt not converged)"
+        print(f"{c['building']:<22} {c['record']:<6} {c['scale']:6.2f} {r['theta_max']:10.3e} "
+              f"{d['theta_max']:10.3e} {d['theta_max'] / r['theta_max']:6.3f} {el} {r['roof_displacement_max']:8.4f} "
+              f"{d['roof_displacement_max'] / r['roof_displacement_max']:6.3f} {d['dt']:8.2e} "
+              f"{1e3 * r['seconds']:8.2f} {d['seconds']:7.2f} {d['seconds'] / r['seconds']:8.0f} {r['impacts']:7d} "
+              + (f"{r['pivot_reaction_min']:6.2f}" if r["pivot_reaction_min"] is not None else f"{'':6}") + flag)
+    for v, s in summary.items():
+        print(f"OpenSees {v:<8} ({s['cases']} cases, {s['converged']} converged): θ ratio "
+              f"{s['theta_ratio_min']:.3f}–{s['theta_ratio_max']:.3f} (median {s['theta_ratio_median']:.3f}; "
+              f"{s['theta_within_2pct']} within 2 %, {s['theta_within_20pct']} within 20 %); roof ratio "
+              f"{s['roof_ratio_min']:.3f}–{s['roof_ratio_max']:.3f}; speed-up {s['speedup_min']:.0f}–"
+              f"{s['speedup_max']:.0f} (median {s['speedup_median']:.0f}; with rockflex's energy balance "
+              f"{s['speedup_with_energy_min']:.0f}, median {s['speedup_with_energy_median']:.0f}; rockflex's engine "
+              f"alone {s['speedup_engine_min']:.0f}, median {s['speedup_engine_median']:.0f})")
+        print(f"    {s['pivot_tensile_cases']} cases where rockflex's pivot reaction turns tensile (N_min < 0); "
+              f"within 2 %: {s['theta_within_2pct_compressive_pivot']} of {s['cases'] - s['pivot_tensile_cases']} "
+              f"with N > 0, {s['theta_within_2pct_tensile_pivot']} of {s['pivot_tensile_cases']} with N < 0; "
+              f"worst with N > 0: {s['theta_worst_compressive_pivot']:.3f}")
+    parted = [c for c in cases if "divergence" in c]
+    if parted:
+        print("\nCases differing by more than 2 %: where θ(t) of the two programs part (by 5 % of θ_max)")
+        for c in parted:
+            d = c["divergence"]
+            if d.get("time") is None:
+                print(f"  {c['building']}, {c['record']}: never by 5 %")
+                continue
+            line = f"  {c['building']}, {c['record']}: at t = {d['time']:.3f} s, after {d['impacts_before']} impacts"
+            if c["rockflex"]["pivot_tensile_at"] is not None:
+                line += (f"; rockflex's pivot reaction tensile from t = {c['rockflex']['pivot_tensile_at']:.3f} s "
+                         f"(min N/m_t g = {c['rockflex']['pivot_reaction_min']:.2f})")
+            if d.get("last_impact") is not None:
+                line += f"; {1e3 * d['after_impact']:.0f} ms after the impact at {d['last_impact']:.3f} s"
+                if d.get("reuplift_after") is not None:
+                    line += f" (uplift again {1e3 * d['reuplift_after']:.0f} ms after it)"
+            print(line)
+    if studies:
+        print(f"\nStudies on {studies['building']} (θ_max and roof ratio OpenSees/rockflex; converged dt):")
+        names = list(studies["cases"])
+        print(f"{'variant':<40} " + " ".join(f"{n + ' θ':>9} {'roof':>6} {'dt':>8}" for n in names))
+        for v in studies["variants"]:
+            cells = []
+            for n in names:
+                c = studies["cases"][n]
+                cells.append(f"{c[v]['theta_max'] / c['rockflex']['theta_max']:9.3f} "
+                             f"{c[v]['roof_displacement_max'] / c['rockflex']['roof_displacement_max']:6.3f} "
+                             f"{c[v]['dt']:8.1e}")
+            print(f"{v:<40} " + " ".join(cells))
+        fr = studies["free_rocking"]
+        print(f"\nFree rocking after a pulse ({fr['system']}, m_t B²/I_θ = {fr['vertical_energy_fraction']:.3f}): "
+              "successive peaks of |θ| [rad] at [s]; mean ratio of successive peaks")
+        for k in ("rockflex", "elastic", "damped"):
+            peaks = fr[k]["theta_peaks"]
+            ratio = fr[k]["decay_per_half_cycle"]
+            print(f"  {k:<9} {ratio if ratio is None else round(ratio, 4)}  "
+                  + "  ".join(f"{p[1]:.2e}@{p[0]:.2f}" for p in peaks))
+
+
+def figure(cases, path: Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    for ax, key, label in ((axes[0], "theta_max", "θ_max [rad]"), (axes[1], "roof_displacement_max",
+                                                                      "roof displacement max [m]")):
+        x_all = []
+        for v, marker, color, name in (("default", "o", "C0", "OpenSees, damped contact (default)"),
+                                       ("elastic", "x", "C3", "OpenSees, elastic contact")):
+            for kind, fill in (("shear", True), ("flexural", False)):
+                sel = [c for c in cases if c["building"].startswith(kind) and f"opensees_{v}" in c]
+                if not sel:
+                    continue
+                x = [c["rockflex"][key] for c in sel]
+                y = [c[f"opensees_{v}"][key] for c in sel]
+                x_all += x + y
+                ax.scatter(x, y, marker=marker, facecolors=color if (fill or marker == "x") else "none",
+                           edgecolors=color, label=f"{name}, {kind}", s=30)
+        lo, hi = min(x_all) / 1.5, max(x_all) * 1.5
+        grid = np.array([lo, hi])
+        ax.plot(grid, grid, "k-", lw=0.8)
+        ax.fill_between(grid, grid * (1 - AGREEMENT), grid * (1 + AGREEMENT), color="0.85", zorder=0,
+                        label="±20 %")
+        ax.set_xscale("log"); ax.set_yscale("log")
+        ax.set_xlim(lo, hi); ax.set_ylim(lo, hi)
+        ax.set_xlabel(f"rockflex full model: {label}")
+        ax.set_ylabel(f"OpenSees: {label}")
+        ax.grid(True, which="both", lw=0.3)
+    axes[0].legend(fontsize=7, loc="upper left")
+    fig.suptitle("rockflex vs OpenSeesPy: buildings on a rocking foundation, FEMA P695 far-field records")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
