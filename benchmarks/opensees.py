@@ -126,22 +126,24 @@ def time_engine(system, record, scale, repeat):
     return best
 
 
-def pivot_reaction(system, record, scale):
+def pivot_reaction(system, record, scale, series: bool = False):
     """Smallest vertical reaction of the pivot while rockflex's building rocks, over its
     weight: ``N / (m_t g) = 1 + (B/g) d²|θ|/dt²`` (all masses rise by ``B|θ|``). rockflex's
     pivot is a hinge that can pull; a negative N is where a no-tension contact (OpenSees)
-    lets the base lift off both pivots. Returns (min N/(m_t g), first time N < 0 or None)."""
+    lets the base lift off both pivots. Returns (min N/(m_t g), first time N < 0 or None)
+    and, with ``series``, the (times, N/(m_t g)) it was taken from."""
     r = rf.simulate(system, record, model="full", scale=scale, series=True, energy=False)
     t, thd, piv = r.time, r.theta_dot, r.pivot
     dt = np.diff(t)
     same = (piv[1:] == piv[:-1]) & (piv[1:] != 0) & (dt > 1e-9)
     if not same.any():
-        return None, None
+        return (None, None, (np.zeros(0), np.zeros(0))) if series else (None, None)
     acc = np.diff(thd)[same] / dt[same] * piv[1:][same]          # d²|θ|/dt²
     ratio = 1.0 + system.half_width * acc / rf.G
     tm = (0.5 * (t[1:] + t[:-1]))[same]
     negative = np.flatnonzero(ratio < 0.0)
-    return float(ratio.min()), (float(tm[negative[0]]) if negative.size else None)
+    out = float(ratio.min()), (float(tm[negative[0]]) if negative.size else None)
+    return out + ((tm, ratio),) if series else out
 
 
 # --------------------------------------------------------------------------- OpenSees
@@ -204,23 +206,20 @@ def free_rocking(folder: Path, workers: int) -> dict:
 
 
 def _peaks(t, theta, count=10):
-    """The first ``count`` extrema of θ between zero crossings: (time, |θ|)."""
+    """The first ``count`` extrema of |θ| between its returns to zero: [time, |θ|]."""
     t, theta = np.asarray(t), np.asarray(theta)
-    out, start = [], None
-    sign = np.sign(theta)
-    i = 0
-    n = len(theta)
+    out, i, n = [], 0, len(theta)
     while i < n and len(out) < count:
-        if abs(theta[i]) > 1e-6:
-            j = i
-            while j < n and np.sign(theta[j]) == np.sign(theta[i]) and abs(theta[j]) > 1e-7:
-                j += 1
-            k = i + int(np.argmax(np.abs(theta[i:j])))
-            if abs(theta[k]) > 1e-5:
-                out.append([float(t[k]), float(abs(theta[k]))])
-            i = j
-        else:
+        if abs(theta[i]) <= 1e-6:
             i += 1
+            continue
+        j = i
+        while j < n and np.sign(theta[j]) == np.sign(theta[i]) and abs(theta[j]) > 1e-7:
+            j += 1
+        k = i + int(np.argmax(np.abs(theta[i:j])))
+        if abs(theta[k]) > 1e-5:
+            out.append([float(t[k]), float(abs(theta[k]))])
+        i = j
     return out
 
 
@@ -300,6 +299,10 @@ def worst_case_figure(case, diverged: dict, path: Path):
     for e in resp.events:
         if e.kind == "impact":
             ax.axvline(e.time, color="C3", lw=0.5, alpha=0.6)
+    _, _, (tn, n) = pivot_reaction(case["_system"], case["_rec"], case["scale"], series=True)
+    if (n < 0).any():
+        ax.fill_between(tn, 0, 1, where=n < 0, transform=ax.get_xaxis_transform(), color="C1", alpha=0.25,
+                        lw=0, label="rockflex's pivot reaction tensile (N < 0)")
     if diverged.get("time") is not None:
         ax.axvline(diverged["time"], color="C2", lw=1.5, label="histories part (5 % of θ_max)")
     busy = resp.time[np.abs(resp.theta) > 0]
@@ -307,7 +310,7 @@ def worst_case_figure(case, diverged: dict, path: Path):
         ax.set_xlim(max(0.0, busy[0] - 1.0), min(resp.time[-1], busy[-1] + 1.0))
     ratio = case["opensees_default"]["theta_max"] / case["rockflex"]["theta_max"]
     ax.set_title(f"{case['building']}, {case['record']} x {case['scale']:.2f}: θ_max ratio {ratio:.3f} "
-                 "(thin red lines: rockflex's impacts)")
+                 "(thin red lines: rockflex's impacts)", fontsize=10)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("θ [rad] (θ > 0: about the right pivot)")
     ax.legend(fontsize=8)
@@ -560,17 +563,21 @@ def figure(cases, path: Path):
     for ax, key, label in ((axes[0], "theta_max", "θ_max [rad]"), (axes[1], "roof_displacement_max",
                                                                       "roof displacement max [m]")):
         x_all = []
-        for v, marker, color, name in (("default", "o", "C0", "OpenSees, damped contact (default)"),
-                                       ("elastic", "x", "C3", "OpenSees, elastic contact")):
+        for v, color, name in (("default", "C0", "OpenSees, damped contact (default)"),
+                               ("elastic", "C3", "OpenSees, elastic contact")):
             for kind, fill in (("shear", True), ("flexural", False)):
+                marker = "o" if v == "default" else ("x" if kind == "shear" else "+")
                 sel = [c for c in cases if c["building"].startswith(kind) and f"opensees_{v}" in c]
                 if not sel:
                     continue
                 x = [c["rockflex"][key] for c in sel]
                 y = [c[f"opensees_{v}"][key] for c in sel]
                 x_all += x + y
-                ax.scatter(x, y, marker=marker, facecolors=color if (fill or marker == "x") else "none",
-                           edgecolors=color, label=f"{name}, {kind}", s=30)
+                if marker == "o":
+                    ax.scatter(x, y, marker=marker, facecolors=color if fill else "none", edgecolors=color,
+                               label=f"{name}, {kind}", s=30)
+                else:
+                    ax.scatter(x, y, marker=marker, color=color, label=f"{name}, {kind}", s=40)
         lo, hi = min(x_all) / 1.5, max(x_all) * 1.5
         grid = np.array([lo, hi])
         ax.plot(grid, grid, "k-", lw=0.8)

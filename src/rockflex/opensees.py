@@ -60,14 +60,15 @@ Usage of the script::
 
     python model.py                              # fixed-base eigen analysis
     {"periods": [...]}
-    python model.py --record FILE [--scale S] [--dt DT] [--units g|m/s2] [--record-dt DT]
+    python model.py --record FILE [--scale S] [--dt DT] [--units g|m/s2] [--record-dt DT] [--duration T]
     {"theta_max": ..., "roof_displacement_max": ..., "seconds": ..., ...}
 
 ``--dt`` is the analysis time step (default: the record's); the record is linear between
-its samples, as in rockflex. ``theta_max`` is the peak |base rotation| [rad],
-``roof_displacement_max`` the peak |top-floor displacement relative to the base, in the
-rotated frame| [m] (the definitions of :class:`rockflex.simulate.Response`), ``seconds``
-the wall time of the transient analysis.
+its samples, as in rockflex; ``--duration T`` analyses its first T seconds only.
+``theta_max`` is the peak |base rotation| [rad], ``roof_displacement_max`` the peak
+|top-floor displacement relative to the base, in the rotated frame| [m] (the definitions
+of :class:`rockflex.simulate.Response`), ``seconds`` the wall time of the transient
+analysis.
 """
 from __future__ import annotations
 
@@ -83,7 +84,6 @@ import numpy as np
 from .errors import InputError
 from .records import G, Record
 from .rocking import Foundation, RockingSystem
-from .systems import system_to_dict
 
 __all__ = ["export_opensees", "model_script", "opensees_model", "write_record", "run_model",
            "GRAVITY", "DAMPING", "CONTACT_RATIO", "CONTACT_DAMPING"]
@@ -260,7 +260,7 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
         "resisting_moment": s.resisting_moment,
         "overturning_angle": s.overturning_angle,
         "rockflex_periods": b.modes.periods.tolist(),
-        "system": system_to_dict(s),
+        "stiffness": b.stiffness.tolist(),
     }
 
 
@@ -269,10 +269,26 @@ def model_script(system: RockingSystem, **options) -> str:
     :func:`opensees_model`)."""
     from . import __version__
     model = opensees_model(system, **options)
-    literal = json.dumps(model, indent=1).replace("null", "None")
+    literal = _literal(model)
     return (_TEMPLATE.replace("@VERSION@", __version__)
             .replace("@DESCRIPTION@", model["description"])
             .replace("@MODEL@", literal))
+
+
+def _literal(model: dict) -> str:
+    """``model`` as a Python literal: one key a line, rows of tables one a line."""
+    def value(v):
+        return "None" if v is None else json.dumps(v)
+    lines = ["{"]
+    for key, v in model.items():
+        if isinstance(v, list) and v and isinstance(v[0], list):
+            lines.append(f"    {json.dumps(key)}: [")
+            lines += [f"        {value(row)}," for row in v]
+            lines.append("    ],")
+        else:
+            lines.append(f"    {json.dumps(key)}: {value(v)},")
+    lines.append("}")
+    return "\n".join(lines)
 
 
 def export_opensees(system: RockingSystem, path, **options) -> Path:
@@ -407,7 +423,6 @@ import math
 import os
 import re
 import shutil
-import sys
 import tempfile
 import time
 
