@@ -21,6 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import InputError
+from .validate import _integer, _matrix, _number, _positive, _vector  # noqa: F401 (re-exported)
 
 
 @dataclass(frozen=True)
@@ -276,74 +277,3 @@ def uniform_building(kind: str, stories: int, period: float, *, story_height: fl
     heights = story_height * np.arange(1, stories + 1)
     b = Building(np.full(stories, story_mass), k, heights, damping, kind)
     return b.with_period(period)
-
-
-# ----------------------------------------------------------------------------------
-# Validation helpers shared by the loaders
-# ----------------------------------------------------------------------------------
-
-def _number(field: str, value) -> float:
-    """A finite real number; JSON strings and booleans are not numbers."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(field, f"must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except OverflowError:
-        raise InputError(field, f"is too large: {str(value)[:20]}…") from None
-    if not np.isfinite(x):
-        raise InputError(field, f"must be finite, got {value!r}")
-    return x
-
-
-def _positive(field: str, value) -> float:
-    x = _number(field, value)
-    if x <= 0.0:
-        raise InputError(field, f"must be positive, got {value!r}")
-    return x
-
-
-def _integer(field: str, value) -> int:
-    x = _number(field, value)
-    if x != int(x):
-        raise InputError(field, f"must be a whole number, got {value!r}")
-    return int(x)
-
-
-def _vector(field: str, value) -> np.ndarray:
-    """A flat list of finite numbers (a numpy array is welcome)."""
-    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
-        v = value.astype(float).reshape(-1) if value.ndim <= 1 else None
-    elif isinstance(value, (list, tuple)):
-        v = np.array([_entry(field, x, i) for i, x in enumerate(value)], dtype=float)
-    else:
-        raise InputError(field, f"must be a list of numbers, got {value!r}")
-    if v is None:
-        raise InputError(field, "must be a flat list of numbers")
-    if not np.all(np.isfinite(v)):
-        raise InputError(field, "must contain finite numbers")
-    return v
-
-
-def _entry(field: str, value, *index) -> float:
-    where = "][".join(str(i) for i in index)
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(field, f"entry [{where}] must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except OverflowError:
-        raise InputError(field, f"entry [{where}] is too large: {str(value)[:20]}…") from None
-    if not np.isfinite(x):
-        raise InputError(field, f"entry [{where}] must be finite, got {value!r}")
-    return x
-
-
-def _matrix(field: str, value) -> np.ndarray:
-    """A 2-D array of finite numbers from nested lists (or a numpy array)."""
-    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
-        return value.astype(float)
-    if not isinstance(value, (list, tuple)) or not all(isinstance(r, (list, tuple, np.ndarray)) for r in value):
-        raise InputError(field, "must be an N×N matrix (a list of rows of numbers)")
-    rows = [[_entry(field, x, i, j) for j, x in enumerate(r)] for i, r in enumerate(value)]
-    if len({len(r) for r in rows}) > 1:
-        raise InputError(field, "rows must all have the same length")
-    return np.array(rows, dtype=float)

@@ -599,13 +599,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 counts[0] += 1
                 n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_UPLIFT, sgn, x)
                 _to_modal(W[1], x, y)
-        # sample j+1
-        if phase != p:
-            p = phase
-            rows, lam_p, beta_p = outputs[p], lam[p], beta[p]
-            gam = gam_rock if p == 1 else zero
-            E_p, C0_p, C1_p, CC_p = E[p], C0[p], C1[p], CC[p]
-            EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p], A0[p], A1[p], AC[p], Vvel[p]
+        # sample j+1 (the step loop only ends on a sub-step without event: p == phase)
         if fast:
             th, roof, vb = th1, roof1, vb1
         else:

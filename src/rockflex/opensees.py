@@ -82,6 +82,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .validate import _number
 from .records import G, Record
 from .rocking import Foundation, RockingSystem
 
@@ -177,13 +178,8 @@ def _option(name: str, value, allowed) -> str:
 
 
 def _nonnegative(name: str, value) -> float:
-    if isinstance(value, bool):
-        raise InputError(name, f"must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, f"must be a number, got {value!r}") from None
-    if not math.isfinite(x) or x < 0.0:
+    x = _number(name, value)
+    if x < 0.0:
         raise InputError(name, f"must be a finite number >= 0, got {value!r}")
     return x
 
