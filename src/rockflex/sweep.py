@@ -91,7 +91,6 @@ import os
 import re
 import threading
 import time
-import tomllib
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -222,29 +221,10 @@ class SweepSpec:
 def load_spec(path) -> SweepSpec:
     """Read and validate a sweep specification file (``.json`` or ``.toml``); relative
     paths inside it are relative to the file."""
+    from .systems import read_document
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise InputError("spec", f"no such file: {path}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("spec", f"cannot read {path}: {exc.__class__.__name__}") from None
-    if path.suffix.lower() == ".toml":
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError("spec", f"malformed TOML in {path}: {exc}") from None
-    else:
-        try:
-            data = json.loads(text, parse_constant=_reject_constant)
-        except json.JSONDecodeError as exc:
-            raise InputError("spec", f"malformed JSON in {path}: {exc.msg} at line {exc.lineno} "
-                             f"column {exc.colno}") from None
+    data = read_document(path, "spec")
     return spec_from_dict(data, base_dir=path.parent)
-
-
-def _reject_constant(name):
-    raise InputError("spec", f"{name} is not a number rockflex accepts")
 
 
 def spec_from_dict(data: dict, base_dir=".") -> SweepSpec:

@@ -189,28 +189,34 @@ def preset(name: str) -> dict:
     return copy.deepcopy(PRESETS[name])
 
 
-def read_system_dict(path) -> dict:
-    """Parse a system file (``.json`` or ``.toml``) into a dictionary."""
+def read_document(path, field: str) -> dict:
+    """Parse a ``.json`` or ``.toml`` file into a dictionary; errors name ``field``."""
     path = Path(path)
     try:
         text = path.read_text()
     except FileNotFoundError:
-        raise InputError("system", f"no such file: {path}") from None
+        raise InputError(field, f"no such file: {path}") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("system", f"cannot read {path}: {exc.__class__.__name__}") from None
+        raise InputError(field, f"cannot read {path}: {exc.__class__.__name__}") from None
     if path.suffix.lower() == ".toml":
         try:
             return tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
-            raise InputError("system", f"malformed TOML in {path}: {exc}") from None
+            raise InputError(field, f"malformed TOML in {path}: {exc}") from None
+
+    def reject(name):
+        raise InputError(field, f"{name} is not a number rockflex accepts")
+
     try:
-        return json.loads(text, parse_constant=_reject_constant)
+        return json.loads(text, parse_constant=reject)
     except json.JSONDecodeError as exc:
-        raise InputError("system", f"malformed JSON in {path}: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+        raise InputError(field, f"malformed JSON in {path}: {exc.msg} at line {exc.lineno} "
+                                f"column {exc.colno}") from None
 
 
-def _reject_constant(name):
-    raise InputError("system", f"{name} is not a number rockflex accepts")
+def read_system_dict(path) -> dict:
+    """Parse a system file (``.json`` or ``.toml``) into a dictionary."""
+    return read_document(path, "system")
 
 
 def load_system(path_or_preset) -> RockingSystem:
