@@ -8,7 +8,7 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import rockflex as rf
@@ -83,7 +83,16 @@ def _finite(resp):
 def test_every_run_is_finite_balanced_and_reproducible(data):
     s = data.draw(systems())
     rec = data.draw(records(s))
-    full = rf.simulate(s, rec, model="full", series=True)
+    try:
+        full = rf.simulate(s, rec, model="full", series=True)
+    except rf.InputError as err:
+        # a mode with no participation (effective mass ~0 to round-off) is refused by name;
+        # the modes below it must still run
+        assert str(err).startswith("modes: mode ")
+        k_ok = int(str(err).split()[2]) - 1
+        assume(k_ok >= 1)
+        rf.simulate(s, rec, model="surrogate", modes=k_ok, series=False)
+        return
     assert _finite(full)
     assert np.all(np.isfinite(full.theta)) and np.all(np.isfinite(full.roof_displacement))
     if not full.overturned:

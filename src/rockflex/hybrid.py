@@ -26,6 +26,7 @@ import numpy as np
 import scipy.linalg
 
 from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
+from .errors import InputError
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1
@@ -36,6 +37,9 @@ ZENO_FRACTION = 1e-6
 ``ZENO_FRACTION · θ_ov · √(−p²)`` (a millionth of the angular velocity scale of a
 rocking excursion to θ_ov). Below it the remaining impacts form a geometric sequence
 (ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov."""
+
+EFFECTIVE_MASS_FLOOR = 1e-12
+"""A kept mode needs an effective mass above this fraction of the building's mass."""
 
 CONDITION_LIMIT = 1e8
 """Largest condition number of a phase's eigenbasis that is used as is."""
@@ -71,6 +75,14 @@ class HybridSystem:
         sysm = self.system
         k = self.modes = sysm.check_modes(self.modes)
         md = sysm.building.modes
+        tiny = np.flatnonzero(md.effective_mass[:k] < EFFECTIVE_MASS_FLOOR * sysm.building.total_mass)
+        if tiny.size:
+            # D_n = q_n / Γ_n is no coordinate for a mode with (numerically) no participation:
+            # the rocking-phase mass matrix would be singular. Say so instead of integrating noise.
+            first = int(tiny[0]) + 1
+            raise InputError("modes", f"mode {first} has effective mass {md.effective_mass[first - 1]:.1e} kg "
+                                      f"(none, to round-off); keep fewer modes (modes < {first}) with "
+                                      f"model='surrogate'")
         self.M, self.C, self.K, self.e = sysm.modal_matrices(k)
         n = 2 * (k + 1)
         Minv = np.linalg.inv(self.M)
