@@ -98,6 +98,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .systems import check_keys
 from .hybrid import HybridSystem
 from .records import (G, Record, cycloidal_pulse, get_record, read_record, ricker, sine_pulse,
                       suite_records)
@@ -320,9 +321,7 @@ def _system_template(value, base_dir: Path) -> dict:
         data = copy.deepcopy(value)
     else:
         raise InputError("system", "must be a table (building, base), a preset name or a system file")
-    for key in data:
-        if key not in ("building", "base"):
-            raise InputError(f"system.{key}", "unknown key (allowed: base, building)")
+    check_keys(data, ("base", "building"), "system")
     for key in ("building", "base"):
         if key not in data:
             raise InputError(f"system.{key}", "missing table")
@@ -355,9 +354,7 @@ def _axis(fld: str, value, *, minimum: float | None = None, strict: bool = True,
     """Values of an axis: a list, a number, or {start, stop, num[, spacing]}."""
     if isinstance(value, dict):
         allowed = ("start", "stop", "num", "spacing")
-        for key in value:
-            if key not in allowed:
-                raise InputError(f"{fld}.{key}", f"unknown key (allowed: {', '.join(allowed)})")
+        check_keys(value, allowed, fld)
         for key in ("start", "stop", "num"):
             if key not in value:
                 raise InputError(f"{fld}.{key}", "missing (a range needs start, stop and num)")
@@ -419,9 +416,7 @@ def _model(value):
         value = {"kind": value}
     if not isinstance(value, dict):
         raise InputError("model", "must be a table {kind, modes} or 'surrogate' / 'full'")
-    for key in value:
-        if key not in _MODEL_KEYS:
-            raise InputError(f"model.{key}", f"unknown key (allowed: {', '.join(_MODEL_KEYS)})")
+    check_keys(value, _MODEL_KEYS, "model")
     kind = value.get("kind", "surrogate")
     if kind not in ("surrogate", "full"):
         raise InputError("model.kind", f"must be 'surrogate' or 'full', got {kind!r}")
@@ -440,9 +435,8 @@ def _fragility_options(value):
     if not isinstance(value, dict):
         raise InputError("fragility", "must be true or a table of options")
     out = {}
+    check_keys(value, _FRAGILITY_KEYS, "fragility")
     for key, v in value.items():
-        if key not in _FRAGILITY_KEYS:
-            raise InputError(f"fragility.{key}", f"unknown key (allowed: {', '.join(_FRAGILITY_KEYS)})")
         if key == "method":
             if v not in ("mle", "moments"):
                 raise InputError("fragility.method", f"must be 'mle' or 'moments', got {v!r}")
@@ -468,9 +462,7 @@ def _records(value, extra: list, base_dir: Path) -> dict:
     if not isinstance(value, dict):
         raise InputError("records", "must be a table (files, suite, names, pulse, ...), a suite name or "
                          "a list of records")
-    for key in value:
-        if key not in _RECORD_KEYS:
-            raise InputError(f"records.{key}", f"unknown key (allowed: {', '.join(_RECORD_KEYS)})")
+    check_keys(value, _RECORD_KEYS, "records")
     units = value.get("units", "g")
     key = str(units).strip().lower().replace(" ", "")
     if key == "g":
@@ -590,9 +582,7 @@ def _read_file(fld: str, value, base_dir: Path, units, dt) -> Record:
 def _pulses(value, unit: float, scale: float, doc: dict) -> dict:
     if not isinstance(value, dict):
         raise InputError("records.pulse", "must be a table (kind, period, amplitude, ...)")
-    for key in value:
-        if key not in _PULSE_KEYS:
-            raise InputError(f"records.pulse.{key}", f"unknown key (allowed: {', '.join(_PULSE_KEYS)})")
+    check_keys(value, _PULSE_KEYS, "records.pulse")
     kinds = value.get("kind", "sine")
     kinds = [kinds] if isinstance(kinds, str) else kinds
     if not isinstance(kinds, list) or not kinds:

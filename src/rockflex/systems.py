@@ -82,10 +82,13 @@ def _table(data, field: str) -> dict:
     return data
 
 
-def _check_keys(data: dict, allowed: set[str], field: str):
-    unknown = sorted(set(data) - allowed)
+def check_keys(data: dict, allowed, field: str):
+    """Unknown keys are errors: name the first one (in sorted order) and the allowed ones."""
+    unknown = sorted(set(data) - set(allowed))
     if unknown:
-        raise InputError(f"{field}.{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(allowed))})")
+        names = sorted(allowed) if isinstance(allowed, (set, frozenset)) else allowed
+        raise InputError(f"{field}.{unknown[0]}", f"unknown key (allowed: {', '.join(names)})")
+
 
 
 def building_from_dict(data: dict) -> Building:
@@ -96,7 +99,7 @@ def building_from_dict(data: dict) -> Building:
         raise InputError("building.kind", "missing (shear, flexural, frame or custom)")
     damping = data.get("damping", 0.05)
     if kind in ("shear", "flexural", "frame"):
-        _check_keys(data, _UNIFORM_KEYS, "building")
+        check_keys(data, _UNIFORM_KEYS, "building")
         for key in ("stories", "period"):
             if key not in data:
                 raise InputError(f"building.{key}", "missing")
@@ -107,7 +110,7 @@ def building_from_dict(data: dict) -> Building:
                                 story_mass=data.get("story_mass", 1.0e5), damping=damping,
                                 beam_column_ratio=data.get("beam_column_ratio"))
     if kind == "custom":
-        _check_keys(data, _CUSTOM_KEYS, "building")
+        check_keys(data, _CUSTOM_KEYS, "building")
         for key in ("mass", "stiffness", "heights"):
             if key not in data:
                 raise InputError(f"building.{key}", "missing (a custom building needs mass, stiffness and heights)")
@@ -126,13 +129,13 @@ def base_from_dict(data: dict, building: Building) -> RockingSystem:
     kind = data.get("kind")
     floor_mass = float(building.mass.mean())
     if kind == "foundation":
-        _check_keys(data, _FOUNDATION_KEYS, "base")
+        check_keys(data, _FOUNDATION_KEYS, "base")
         B = _one_of(data, "half_width", "aspect_ratio", "base")
         if "aspect_ratio" in data:
             B = float(building.modes.effective_height[0]) / _positive("base.aspect_ratio", data["aspect_ratio"])
         return Foundation(building, B, data.get("mass", floor_mass))
     if kind == "podium":
-        _check_keys(data, _PODIUM_KEYS, "base")
+        check_keys(data, _PODIUM_KEYS, "base")
         nc = _integer("base.columns", data.get("columns", 4))
         if nc < 1:
             raise InputError("base.columns", f"a podium needs at least one column, got {nc}")
@@ -174,7 +177,7 @@ def _one_of(data: dict, a: str, b: str, table: str):
 def system_from_dict(data: dict) -> RockingSystem:
     """A rocking system from a dictionary with the keys of a system file."""
     data = _table(data, "system")
-    _check_keys(data, {"building", "base"}, "system")
+    check_keys(data, {"building", "base"}, "system")
     for key in ("building", "base"):
         if key not in data:
             raise InputError(key, "missing table")
