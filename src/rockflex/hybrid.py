@@ -186,9 +186,14 @@ class HybridSystem:
         return []
 
     def kernel_arrays(self):
-        """The arrays the integrator takes, in the eigenbasis (computed once)."""
+        """The arrays the integrator takes, in the eigenbasis (computed once).
+
+        A real state has conjugate coordinates on a conjugate pair of eigenvalues, so
+        only one of each pair is integrated (:func:`conjugate_representatives`): ``lam``
+        is ``(2, m)`` with ``m ≈ n/2 + 1``, ``V`` ``(2, n, m)`` and ``W`` ``(2, m, n)``,
+        and ``x = Re(V y)`` still."""
         if self._kernel is None:
-            lam, V, W, cond = self.eigen()
+            lam, V, W = conjugate_representatives(*self.eigen()[:3])
             beta = np.einsum("pij,pj->pi", W, self.b_ground)
             gam = np.zeros_like(beta)
             gam[ROCK] = W[ROCK] @ self.b_rock
@@ -219,6 +224,49 @@ class HybridSystem:
         """Strain + gravity: ``½ zᵀKz + M_r |θ|`` (K holds ``−K_θ``) [J]."""
         zz = x[: self.modes + 1]
         return 0.5 * float(zz @ self.K @ zz) + self.system.resisting_moment * abs(float(zz[0]))
+
+
+def conjugate_representatives(lam, V, W):
+    """Keep one eigenvalue of each conjugate pair of both phases.
+
+    For a real state ``x = V y`` the coordinates on a pair ``λ, λ̄`` (conjugate
+    eigenvectors, which LAPACK and the analytic rest phase give exactly) are conjugate,
+    so ``V_λ y_λ + V_λ̄ y_λ̄ = 2 Re(V_λ y_λ)``: the pair's column of ``V`` is doubled and
+    its partner dropped; real eigenvalues are kept as they are. Both phases are padded
+    to the same length with inert entries (λ = 0, zero rows and columns, so y stays 0).
+    Returns ``lam (2, m)``, ``V (2, n, m)``, ``W (2, m, n)``."""
+    keep = []
+    for p in range(lam.shape[0]):
+        l = lam[p]
+        rows, factor, used = [], [], np.zeros(l.size, bool)
+        for i in range(l.size):
+            if used[i]:
+                continue
+            used[i] = True
+            if l[i].imag == 0.0:
+                rows.append(i)
+                factor.append(1.0)
+                continue
+            partner = [j for j in range(l.size) if not used[j] and l[j] == np.conj(l[i])
+                       and np.array_equal(V[p][:, j], np.conj(V[p][:, i]))]
+            if partner:
+                used[partner[0]] = True
+                rows.append(i)
+                factor.append(2.0)
+            else:                                   # no exact partner: integrate it as it is
+                rows.append(i)
+                factor.append(1.0)
+        keep.append((np.array(rows), np.array(factor)))
+    m = max(r.size for r, _ in keep)
+    n = lam.shape[1]
+    lam_r = np.zeros((lam.shape[0], m), complex)
+    V_r = np.zeros((lam.shape[0], n, m), complex)
+    W_r = np.zeros((lam.shape[0], m, n), complex)
+    for p, (rows, factor) in enumerate(keep):
+        lam_r[p, :rows.size] = lam[p, rows]
+        V_r[p, :, :rows.size] = V[p][:, rows] * factor
+        W_r[p, :rows.size] = W[p][rows]
+    return lam_r, V_r, W_r
 
 
 def hybrid_system(system: RockingSystem, modes: int | None = None, **kw) -> HybridSystem:

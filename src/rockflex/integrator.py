@@ -44,22 +44,30 @@ EVENT_NAMES = ("uplift", "impact", "rest", "overturn")
 OK, EVENTS_FULL = 0, 1
 
 
-_INV_FACT1 = np.array([1.0 / math.factorial(m + 1) for m in range(13)])   # φ₁ = Σ zᵐ/(m+1)!
-_INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(13)])   # φ₂ = Σ zᵐ/(m+2)!
+_INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(18)])   # φ₂ = Σ zᵐ/(m+2)!
 
 
 @njit(cache=True, inline="always")
 def _exp_phi(z):
-    """eᶻ, φ₁(z), φ₂(z) without cancellation near z = 0: there by Horner's rule with as
-    many terms as |z| needs for full precision (and eᶻ = 1 + z φ₁(z))."""
+    """eᶻ, φ₁(z), φ₂(z) without cancellation near z = 0: there φ₂ by Horner's rule with
+    as many terms as |z| needs for full precision (|z|ᵗ/(t+2)! < 1e-17), then
+    φ₁ = 1 + z φ₂ and eᶻ = 1 + z φ₁."""
     r = abs(z)
-    if r < 0.25:
-        top = 12 if r > 1e-2 else (7 if r > 1e-4 else 4)
-        p1 = complex(_INV_FACT1[top])
+    if r < 1.0:
+        if r > 0.25:
+            top = 17
+        elif r > 0.05:
+            top = 12
+        elif r > 5e-3:
+            top = 8
+        elif r > 1e-4:
+            top = 5
+        else:
+            top = 3
         p2 = complex(_INV_FACT2[top])
         for m in range(top - 1, -1, -1):
-            p1 = p1 * z + _INV_FACT1[m]
             p2 = p2 * z + _INV_FACT2[m]
+        p1 = 1.0 + z * p2
         return 1.0 + z * p1, p1, p2
     ez = np.exp(z)
     iz = 1.0 / z
@@ -231,21 +239,64 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
 
 
 @njit(cache=True)
+def _bounce_return(tau, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
+    """The return to θ = 0 of a rocking phase that starts at an impact (podium), or −1.
+
+    It leaves zero with ``s·θ̇₀ > 0`` and, while its excursion is small, comes back near
+    ``t_r = −2θ̇₀/θ̈₀`` (θ ≈ θ̇₀t + θ̈₀t²/2): Newton's method on the exact solution from
+    ``t_r``. Tails of Zeno sequences need two or three evaluations this way. Returns −1
+    when the prediction does not hold and the general search must take over: no return
+    predicted inside the step, the guard not rising towards it, or Newton leaving
+    ``[t_r/2, min(2t_r, τ)]``. The time returned is within TIME_TOLERANCE past the
+    crossing; ``work`` then holds the state at it (the second value is True) or at the
+    last Newton iterate."""
+    v0 = -_guard_rate(2, out_rows, lam, beta, gam, sgn, y0, uc, slope, mo_ground)    # s·θ̇₀
+    a0 = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, y0, uc) * sgn                 # s·θ̈₀
+    if not (v0 > 0.0 and a0 < 0.0):
+        return -1.0, False
+    t_r = -2.0 * v0 / a0
+    lo = 0.5 * t_r
+    top = min(2.0 * t_r, tau)
+    if t_r >= top:
+        return -1.0, False
+    t = t_r
+    for _ in range(12):
+        _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
+        u = uc + slope * t
+        g = _guard(2, out_rows, work, u, mo_ground, m_r, theta_ov, sgn)
+        r = _guard_rate(2, out_rows, lam, beta, gam, sgn, work, u, slope, mo_ground)
+        if r <= 0.0:
+            return -1.0, False              # the guard is not rising towards the return
+        step = g / r
+        if abs(step) <= 0.25 * TIME_TOLERANCE:
+            # converged: t is within a quarter tolerance of the crossing
+            return (t, True) if g > 0.0 else (t + TIME_TOLERANCE, False)
+        tn = t - step
+        if not (lo < tn < top):
+            return -1.0, False
+        # Newton's error after this step is about |g''/(2g')|·step²; past the crossing
+        # by a tolerance it can stop without evaluating again
+        thdd = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, work, u) * sgn      # s·θ̈ = −g''
+        if abs(thdd) * step * step <= 0.2 * r * TIME_TOLERANCE:
+            return tn + 0.5 * TIME_TOLERANCE, False
+        t = tn
+    return -1.0, False
+
+
+@njit(cache=True)
 def _to_state(V, y, x):
-    n = y.size
-    for i in range(n):
+    for i in range(x.size):
         acc = 0.0
-        for j in range(n):
+        for j in range(y.size):
             acc += V[i, j].real * y[j].real - V[i, j].imag * y[j].imag
         x[i] = acc
 
 
 @njit(cache=True)
 def _to_modal(W, x, y):
-    n = x.size
-    for i in range(n):
+    for i in range(y.size):
         acc = 0j
-        for j in range(n):
+        for j in range(x.size):
             acc += W[i, j] * x[j]
         y[i] = acc
 
@@ -375,7 +426,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     y = np.zeros(n, dtype=np.complex128)
     ynew = np.zeros(n, dtype=np.complex128)
     work = np.zeros(n, dtype=np.complex128)
-    x = np.zeros(n)
+    x = np.zeros(V.shape[1])
     peaks = np.zeros(3)
     counts = np.zeros(3, dtype=np.int64)   # uplifts, impacts, general (sub)steps
     w_in = 0.0
@@ -476,10 +527,29 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             counts[2] += 1
             tau = h - tc
             uc = u0 + slope * tc
-            _advance(lam_p, beta_p, gam, sgn, y, tau, uc, slope, ynew)
             t_ev = -1.0
             g_ev = -1
-            if p == 0:
+            at_event = False               # ynew already holds the state at the event
+            if p == 1 and fresh and not lifted:
+                # a rocking phase started by an impact: its return to θ = 0, predicted
+                tb, in_work = _bounce_return(tau, lam_p, beta_p, gam, sgn, y, uc, slope, rows, mo_ground,
+                                             m_r, theta_ov, work)
+                if tb > 0.0:
+                    if in_work:
+                        for i in range(n):
+                            ynew[i] = work[i]
+                    else:
+                        _advance(lam_p, beta_p, gam, sgn, y, tb, uc, slope, ynew)
+                    # no overturning before it (cubic Hermite bound of the excursion on (0, tb))
+                    if not _hermite_may_cross(sgn * _dot_re(rows[OUT_THETA], y) - theta_ov,
+                                              sgn * _dot_re(rows[OUT_THETA_DOT], y),
+                                              sgn * _dot_re(rows[OUT_THETA], ynew) - theta_ov,
+                                              sgn * _dot_re(rows[OUT_THETA_DOT], ynew), tb):
+                        t_ev, g_ev, at_event = tb, 2, True
+            if at_event:
+                pass
+            elif p == 0:
+                _advance(lam_p, beta_p, gam, sgn, y, tau, uc, slope, ynew)
                 if uplift_armed:
                     for gk in range(2):
                         g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
@@ -493,6 +563,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                             _guard(1, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0):
                         uplift_armed = True
             else:
+                _advance(lam_p, beta_p, gam, sgn, y, tau, uc, slope, ynew)
                 for gk in range(2, 4):
                     g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
                     tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam_p, beta_p, gam, sgn, y, uc,
@@ -532,7 +603,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 w_in += a_
                 w_d += b_
                 w_gross += c_
-            _advance(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, ynew)
+            if not at_event:
+                _advance(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, ynew)
             _to_state(V[p], ynew, x)
             tc += t_ev
             te = t0 + tc
@@ -627,12 +699,12 @@ def phi12(z):
     z = np.asarray(z, dtype=complex)
     p1 = np.empty_like(z)
     p2 = np.empty_like(z)
-    small = np.abs(z) < 0.25
+    small = np.abs(z) < 1.0
     zs = z[small]
     term = np.ones_like(zs)
     a1 = np.zeros_like(zs)
     a2 = np.zeros_like(zs)
-    for m in range(14):
+    for m in range(20):
         a1 += term / (m + 1.0)
         a2 += term / ((m + 1.0) * (m + 2.0))
         term = term * zs / (m + 1.0)

@@ -90,9 +90,9 @@ class Response:
         if self._series is None:
             raise InputError("series", "this run kept no time series (series=False)")
         y, phase, ev_t, ev_state, ev_pivot, n_done = self._series
-        lam, V, W, cond = self.hybrid.eigen()
+        V = self.hybrid.kernel_arrays()[1]
         t = self.record.time[:n_done]
-        x = np.empty((n_done, y.shape[1]))
+        x = np.empty((n_done, V.shape[1]))
         for p in (0, 1):
             sel = (phase[:n_done] != 0) if p == ROCK else (phase[:n_done] == 0)
             x[sel] = (y[:n_done][sel] @ V[p].T).real
@@ -239,7 +239,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     nsamp = t.size
     cap = 1024 + nsamp // 4               # events; grown (and the run repeated) if too few
     while True:
-        ys = np.zeros((nsamp if series else 1, n), complex)
+        ys = np.zeros((nsamp if series else 1, lam.shape[1]), complex)
         ph = np.zeros(nsamp if series else 1)
         ev_t, ev_k, ev_p = np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap)
         ev_x = np.zeros((cap if series else 1, n))
