@@ -21,6 +21,7 @@ sequence of impacts).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg
@@ -126,6 +127,8 @@ class HybridSystem:
         if self.rest_velocity is None:
             self.rest_velocity = ZENO_FRACTION * sysm.overturning_angle * np.sqrt(-sysm.p2)
         self.damping_diag = np.diag(self.C).copy()
+        self.resisting_moment = float(sysm.resisting_moment)      # M_r [N·m]
+        self.overturning_angle = float(sysm.overturning_angle)    # θ_ov [rad]
         self._eigen = None
         self._kernel = None
         self._steps = {}
@@ -176,7 +179,7 @@ class HybridSystem:
             self._eigen = (lam, V, W, cond)
         return self._eigen
 
-    @property
+    @cached_property
     def notes(self) -> list[str]:
         """Numerical warnings about this system (ill-conditioned eigenbasis)."""
         cond = self.eigen()[3]
@@ -207,14 +210,17 @@ class HybridSystem:
                             mo_rate_beta, mo_rate_gam)
         return self._kernel
 
-    def nominal_step(self, h: float):
-        """Propagation coefficients of one step of length h [s] (cached per h)."""
-        if h not in self._steps:
+    def nominal_step(self, h: float, energy: bool = True):
+        """Propagation coefficients of one step of length h [s], with the energy
+        quadrature nodes if ``energy`` (cached per h)."""
+        if (h, True) in self._steps:
+            return self._steps[(h, True)]
+        if (h, energy) not in self._steps:
             lam, _, _, beta, gam_rock, *_ = self.kernel_arrays()
             gam = np.zeros_like(beta)
             gam[ROCK] = gam_rock
-            self._steps[h] = nominal_step(lam, beta, gam, h)
-        return self._steps[h]
+            self._steps[(h, energy)] = nominal_step(lam, beta, gam, h, energy)
+        return self._steps[(h, energy)]
 
     def kinetic_energy(self, x) -> float:
         zd = x[self.modes + 1:]
@@ -223,7 +229,7 @@ class HybridSystem:
     def potential_energy(self, x) -> float:
         """Strain + gravity: ``½ zᵀKz + M_r |θ|`` (K holds ``−K_θ``) [J]."""
         zz = x[: self.modes + 1]
-        return 0.5 * float(zz @ self.K @ zz) + self.system.resisting_moment * abs(float(zz[0]))
+        return 0.5 * float(zz @ self.K @ zz) + self.resisting_moment * abs(float(zz[0]))
 
 
 def conjugate_representatives(lam, V, W):

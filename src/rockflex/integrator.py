@@ -730,15 +730,16 @@ def propagation_coefficients(lam, beta, gam, times, h):
     return E, A0, A1, AC
 
 
-def nominal_step(lam, beta, gam, h):
+def nominal_step(lam, beta, gam, h, energy=True):
     """``E, C0, C1, CC`` (2, n) for one step of length h in each phase, and the energy
-    quadrature nodes ``EN, A0, A1, AC`` (2, G, n), ``GT`` (G,), ``GW`` (G,)."""
+    quadrature nodes ``EN, A0, A1, AC`` (2, G, n), ``GT`` (G,), ``GW`` (G,) (G = 0
+    without ``energy``: a run that does not balance energy never reads them)."""
     n = lam.shape[1]
     E = np.zeros((2, n), complex)
     C0, C1, CC = np.zeros_like(E), np.zeros_like(E), np.zeros_like(E)
     lam_max = np.abs(lam).max()
-    panels = int(lam_max * h / ENERGY_PANEL_ANGLE) + 1
-    width = h / panels
+    panels = int(lam_max * h / ENERGY_PANEL_ANGLE) + 1 if energy else 0
+    width = h / max(panels, 1)
     GT = (np.arange(panels)[:, None] * width + 0.5 * width * (1.0 + GAUSS_NODES[None, :])).ravel()
     GW = np.tile(0.5 * width * GAUSS_WEIGHTS, panels)
     EN = np.zeros((2, GT.size, n), complex)
@@ -746,5 +747,6 @@ def nominal_step(lam, beta, gam, h):
     for p in range(2):
         e, a0, a1, ac = propagation_coefficients(lam[p], beta[p], gam[p], [h], h)
         E[p], C0[p], C1[p], CC[p] = e[0], a0[0], a1[0], ac[0]
-        EN[p], A0n[p], A1n[p], ACn[p] = propagation_coefficients(lam[p], beta[p], gam[p], GT, h)
+        if energy:
+            EN[p], A0n[p], A1n[p], ACn[p] = propagation_coefficients(lam[p], beta[p], gam[p], GT, h)
     return E, C0, C1, CC, EN, A0n, A1n, ACn, GT, GW

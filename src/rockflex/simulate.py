@@ -234,7 +234,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
     if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
         h0 = float(np.median(np.diff(t)))
-    step = hs.nominal_step(h0)
+    step = hs.nominal_step(h0, energy)
     n = hs.state_size
     nsamp = t.size
     cap = 1024 + nsamp // 4               # events; grown (and the run repeated) if too few
@@ -245,7 +245,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         ev_x = np.zeros((cap if series else 1, n))
         status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end = integrator.run(
             t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam,
-            hs.mo_ground, hs.system.resisting_moment, hs.system.overturning_angle, hs.modes, hs.impact,
+            hs.mo_ground, hs.resisting_moment, hs.overturning_angle, hs.modes, hs.impact,
             hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
             series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, integrator.GAUSS_NODES, integrator.GAUSS_WEIGHTS)
         if status == integrator.OK:
