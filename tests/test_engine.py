@@ -200,21 +200,22 @@ def test_uneven_time_steps_are_integrated_exactly():
 
 @pytest.mark.parametrize("name", ["section4-foundation", "section4-podium"])
 def test_conjugate_representatives_keep_the_state_and_the_outputs(name):
-    """One coordinate per conjugate pair: x = Re(V y) and every output row give what
-    the whole eigenbasis gives, in both phases."""
-    from rockflex.hybrid import conjugate_representatives
+    """One coordinate per conjugate pair (and none for θ, θ̇ at rest): x = Re(V y) and
+    every output row give what the whole eigenbasis gives, in both phases."""
     hs = rf.HybridSystem(rf.load_system(name), 3)
     lam, V, W, _ = hs.eigen()
-    lam_r, V_r, W_r = conjugate_representatives(lam, V, W)
-    assert lam_r.shape[1] < lam.shape[1]
+    lam_r, V_r, W_r, *_, sizes = hs.kernel_arrays()
+    assert lam_r.shape[1] < lam.shape[1] and sizes[0] < sizes[1] == lam_r.shape[1]
     rng = np.random.default_rng(7)
     for p in (0, 1):
         x = rng.standard_normal(hs.state_size)
+        if p == 0:
+            x[0] = x[hs.modes + 1] = 0.0          # at rest θ = θ̇ = 0
         y_r = W_r[p] @ x
+        assert np.all(y_r[sizes[p]:] == 0)
         np.testing.assert_allclose((V_r[p] @ y_r).real, x, rtol=0, atol=1e-12 * np.abs(x).max())
         # the kept eigenvalues are the originals', one of each pair
-        kept = lam_r[p][np.abs(W_r[p]).sum(axis=1) > 0]
-        assert set(np.round(kept, 12)) <= set(np.round(lam[p], 12))
+        assert set(np.round(lam_r[p][:sizes[p]], 9)) <= set(np.round(lam[p], 9))
         full = (hs.outputs[p] @ V[p]) @ (W[p] @ x)
         reduced = (hs.outputs[p] @ V_r[p]) @ y_r
         np.testing.assert_allclose(reduced.real, full.real, rtol=1e-12, atol=1e-14)

@@ -194,9 +194,11 @@ class HybridSystem:
         A real state has conjugate coordinates on a conjugate pair of eigenvalues, so
         only one of each pair is integrated (:func:`conjugate_representatives`): ``lam``
         is ``(2, m)`` with ``m ≈ n/2 + 1``, ``V`` ``(2, n, m)`` and ``W`` ``(2, m, n)``,
-        and ``x = Re(V y)`` still."""
+        and ``x = Re(V y)`` still; phase p uses the first ``sizes[p]`` entries."""
         if self._kernel is None:
-            lam, V, W = conjugate_representatives(*self.eigen()[:3])
+            k = self.modes
+            # at rest θ = θ̇ = 0: their (zero-eigenvalue, unit-vector) coordinates are dropped
+            lam, V, W, sizes = conjugate_representatives(*self.eigen()[:3], frozen=((0, k + 1), ()))
             beta = np.einsum("pij,pj->pi", W, self.b_ground)
             gam = np.zeros_like(beta)
             gam[ROCK] = W[ROCK] @ self.b_rock
@@ -207,7 +209,7 @@ class HybridSystem:
             mo_rate_beta = np.einsum("pi,pi->p", mo, beta).real
             mo_rate_gam = np.einsum("pi,pi->p", mo, gam).real
             self._kernel = (lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
-                            mo_rate_beta, mo_rate_gam)
+                            mo_rate_beta, mo_rate_gam, sizes)
         return self._kernel
 
     def nominal_step(self, h: float, energy: bool = True):
@@ -232,19 +234,22 @@ class HybridSystem:
         return 0.5 * float(zz @ self.K @ zz) + self.resisting_moment * abs(float(zz[0]))
 
 
-def conjugate_representatives(lam, V, W):
+def conjugate_representatives(lam, V, W, frozen=((), ())):
     """Keep one eigenvalue of each conjugate pair of both phases.
 
     For a real state ``x = V y`` the coordinates on a pair ``λ, λ̄`` (conjugate
     eigenvectors, which LAPACK and the analytic rest phase give exactly) are conjugate,
     so ``V_λ y_λ + V_λ̄ y_λ̄ = 2 Re(V_λ y_λ)``: the pair's column of ``V`` is doubled and
-    its partner dropped; real eigenvalues are kept as they are. Both phases are padded
-    to the same length with inert entries (λ = 0, zero rows and columns, so y stays 0).
-    Returns ``lam (2, m)``, ``V (2, n, m)``, ``W (2, m, n)``."""
+    its partner dropped; real eigenvalues are kept as they are. ``frozen[p]`` lists
+    coordinates of phase p that stay zero there (θ and θ̇ at rest) and are dropped.
+    Both phases are padded to one length m with inert entries (λ = 0, zero rows and
+    columns). Returns ``lam (2, m)``, ``V (2, n, m)``, ``W (2, m, n)`` and the number
+    of live entries of each phase, ``sizes (2,)``."""
     keep = []
     for p in range(lam.shape[0]):
         l = lam[p]
         rows, factor, used = [], [], np.zeros(l.size, bool)
+        used[list(frozen[p])] = True
         for i in range(l.size):
             if used[i]:
                 continue
@@ -262,7 +267,7 @@ def conjugate_representatives(lam, V, W):
             else:                                   # no exact partner: integrate it as it is
                 rows.append(i)
                 factor.append(1.0)
-        keep.append((np.array(rows), np.array(factor)))
+        keep.append((np.array(rows, int), np.array(factor)))
     m = max(r.size for r, _ in keep)
     n = lam.shape[1]
     lam_r = np.zeros((lam.shape[0], m), complex)
@@ -272,7 +277,7 @@ def conjugate_representatives(lam, V, W):
         lam_r[p, :rows.size] = lam[p, rows]
         V_r[p, :, :rows.size] = V[p][:, rows] * factor
         W_r[p, :rows.size] = W[p][rows]
-    return lam_r, V_r, W_r
+    return lam_r, V_r, W_r, np.array([r.size for r, _ in keep], dtype=np.int64)
 
 
 def hybrid_system(system: RockingSystem, modes: int | None = None, **kw) -> HybridSystem:

@@ -86,7 +86,7 @@ def _advance(lam, beta, gam, sgn, y0, tau, uc, slope, out):
 @njit(cache=True)
 def _dot_re(o, y):
     acc = 0.0
-    for i in range(y.size):
+    for i in range(o.size):
         acc += o[i].real * y[i].real - o[i].imag * y[i].imag
     return acc
 
@@ -95,7 +95,7 @@ def _dot_re(o, y):
 def _dot_re_rate(o, lam, beta, gam, sgn, y, u):
     """Re(o · ẏ) with ẏ = λ y + β u + s γ."""
     acc = 0.0
-    for i in range(y.size):
+    for i in range(o.size):
         v = lam[i] * y[i] + beta[i] * u + sgn * gam[i]
         acc += o[i].real * v.real - o[i].imag * v.imag
     return acc
@@ -336,7 +336,7 @@ def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, 
 @njit(cache=True)
 def _fast_step(E, C0, C1, CC, sgn, y, u0, u1, out):
     """out ← y after one nominal step (precomputed e^{λh} and input coefficients)."""
-    for i in range(y.size):
+    for i in range(E.size):
         out[i] = E[i] * y[i] + C0[i] * u0 + C1[i] * u1 + sgn * CC[i]
 
 
@@ -347,7 +347,7 @@ def _fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
     b = 0.0
     c = 0.0
     d = 0.0
-    for i in range(y.size):
+    for i in range(E.size):
         v = E[i] * y[i] + C0[i] * u0 + C1[i] * u1 + sgn * CC[i]
         out[i] = v
         a += ra[i].real * v.real - ra[i].imag * v.imag
@@ -366,7 +366,7 @@ def _fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, dam
     w_d = 0.0
     nv = damp.size
     for g in range(GW.size):
-        for i in range(y.size):
+        for i in range(EN.shape[1]):
             work[i] = EN[g, i] * y[i] + A0[g, i] * u0 + A1[g, i] * u1 + sgn * AC[g, i]
         u = u0 + (u1 - u0) * (GT[g] / h)
         pd = 0.0
@@ -409,7 +409,7 @@ def _hermite_may_cross(g0, r0, g1, r1, h):
 
 
 @njit(cache=True)
-def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam,
+def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam, sizes,
         mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat, damp,
         h0, E, C0, C1, CC, EN, A0, A1, AC, GT, GW, store, energy,
         series, series_phase, ev_time, ev_kind, ev_pivot, ev_state, nodes, weights):
@@ -442,7 +442,6 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     uplift_armed = True
     overturned = False
     nsamp = time.size
-    Vvel = V[:, nk:, :]
     # guard values and rates at the start of the current step (carried between steps)
     mo_prev = mo_ground * accel[0]
     dmo_prev = 0.0
@@ -458,10 +457,11 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
         series_phase[0] = sgn
     done = 1
     p = -1
-    rows, lam_p, beta_p, gam = outputs[0], lam[0], beta[0], zero
-    E_p, C0_p, C1_p, CC_p = E[0], C0[0], C1[0], CC[0]
-    EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[0], A0[0], A1[0], AC[0], Vvel[0]
-    mo_rate_p = mo_rate_row[0]
+    m = sizes[0]
+    rows, lam_p, beta_p, gam = outputs[0, :, :m], lam[0, :m], beta[0, :m], zero[:m]
+    E_p, C0_p, C1_p, CC_p = E[0, :m], C0[0, :m], C1[0, :m], CC[0, :m]
+    EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[0, :, :m], A0[0, :, :m], A1[0, :, :m], AC[0, :, :m], V[0, nk:, :m]
+    mo_rate_p = mo_rate_row[0, :m]
     for j in range(nsamp - 1):
         t0 = time[j]
         h = time[j + 1] - t0
@@ -476,12 +476,14 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             if phase != p:
                 # views of the phase's arrays, taken only when the phase changes (taking a
                 # view costs reference counting: too much for every step)
+                # (and only the phase's live entries, sizes[p])
                 p = phase
-                rows, lam_p, beta_p = outputs[p], lam[p], beta[p]
-                gam = gam_rock if p == 1 else zero
-                E_p, C0_p, C1_p, CC_p = E[p], C0[p], C1[p], CC[p]
-                EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p], A0[p], A1[p], AC[p], Vvel[p]
-                mo_rate_p = mo_rate_row[0]
+                m = sizes[p]
+                rows, lam_p, beta_p = outputs[p, :, :m], lam[p, :m], beta[p, :m]
+                gam = gam_rock[:m] if p == 1 else zero[:m]
+                E_p, C0_p, C1_p, CC_p = E[p, :m], C0[p, :m], C1[p, :m], CC[p, :m]
+                EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p, :, :m], A0[p, :, :m], A1[p, :, :m], AC[p, :, :m], V[p, nk:, :m]
+                mo_rate_p = mo_rate_row[0, :m]
             # ---- fast path: a whole nominal step that starts no phase ------------
             if tc == 0.0 and nominal and not fresh:
                 suspect = -1
@@ -515,7 +517,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                         w_in += a_
                         w_d += b_
                         w_gross += c_
-                    for i in range(n):
+                    for i in range(m):
                         y[i] = ynew[i]
                     if p == 0:
                         mo_prev, dmo_prev = mo1, dmo1
@@ -536,7 +538,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                                              m_r, theta_ov, work)
                 if tb > 0.0:
                     if in_work:
-                        for i in range(n):
+                        for i in range(m):
                             ynew[i] = work[i]
                     else:
                         _advance(lam_p, beta_p, gam, sgn, y, tb, uc, slope, ynew)
@@ -586,7 +588,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                     w_in += a_
                     w_d += b_
                     w_gross += c_
-                for i in range(n):
+                for i in range(m):
                     y[i] = ynew[i]
                 fresh = False
                 if p == 0:
