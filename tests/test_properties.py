@@ -1,25 +1,62 @@
-"""Property-based tests over random valid systems and records (hypothesis).
+r"""Property-based tests over random valid systems and records (hypothesis).
 
-CI runs a small profile. The dedicated run (10,000 examples):
+Systems: both bases (foundation, podium), every building kind (shear, flexural, frame,
+custom), 1–30 stories, T_1 = 0.05–5 s, aspect ratios 1.5–30, damping 0–20 %, uniform
+and non-uniform floor masses. Records: sine and Ricker pulses and 3–12 s windows of
+real records, scaled relative to the uplift acceleration (0.2–6×) so that no uplift,
+rocking and overturning are all drawn. Every run must
 
-    ROCKFLEX_HYPOTHESIS=long python -m pytest tests/test_properties.py -q
+- end with a finished response (every sample of the record done) or a reported
+  overturning (the last event, once, at a time inside the record);
+- have no NaN or inf in any output (peaks, every time series, events, energy terms);
+- balance energy to a relative error below 1e-6;
+- keep |θ| ≤ θ_ov when it did not overturn;
+- give identical results (summary, energy terms, events, series) when run twice;
+- (full model) agree exactly with the surrogate with k = N. A full model that refuses a
+  mode without participation (InputError) must be refused alike by the surrogate with
+  k = N, and the modes below that one are run and checked instead.
+
+CI runs the ``ci`` profile (25 examples per test, derandomized; ~10 s). The dedicated
+run — 10,000 examples per test, on one core, with hypothesis' statistics (measured
+result in docs/robustness.md)::
+
+    mkdir -p /tmp/prop10k && ROCKFLEX_HYPOTHESIS=long NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 \
+        ROCKFLEX_HYPOTHESIS_PROGRESS=/tmp/prop10k/progress.txt \
+        nohup taskset -c 1 python -m pytest tests/test_properties.py -q -p no:cacheprovider \
+        --hypothesis-show-statistics --hypothesis-seed=20261212 > /tmp/prop10k/run.log 2>&1 &
+
+``ROCKFLEX_HYPOTHESIS_PROGRESS`` (optional) names a file that gets one line per example
+(time, test), to follow a long run. ``ROCKFLEX_HYPOTHESIS=medium`` runs
+``ROCKFLEX_HYPOTHESIS_EXAMPLES`` examples (default 500).
 """
 import os
+import time
+import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
 import rockflex as rf
+from rockflex.simulate import NumericalWarning, run_hybrid
 
 settings.register_profile("ci", max_examples=25, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("long", max_examples=10_000, deadline=None,
+settings.register_profile("long", max_examples=10_000, deadline=None, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("medium", max_examples=int(os.environ.get("ROCKFLEX_HYPOTHESIS_EXAMPLES", "500")),
                           deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("ROCKFLEX_HYPOTHESIS", "ci"))
+
+RECORDS = ["El Centro", "Northridge", "FF01a", "NF05b"]
+PROGRESS = os.environ.get("ROCKFLEX_HYPOTHESIS_PROGRESS")
+
+
+def _progress(test):
+    if PROGRESS:
+        with open(PROGRESS, "a") as f:
+            f.write(f"{time.time():.3f} {test}\n")
 
 
 @st.composite
@@ -28,16 +65,22 @@ def buildings(draw):
     n = draw(st.integers(1, 30))
     period = draw(st.floats(0.05, 5.0))
     damping = draw(st.floats(0.0, 0.2))
+    seed = draw(st.integers(0, 2**31 - 1))
+    rng = np.random.default_rng(seed)
     if kind == "custom":
-        seed = draw(st.integers(0, 2**31 - 1))
-        rng = np.random.default_rng(seed)
+        # uneven masses, story stiffnesses and heights
         m = rng.uniform(0.3e5, 3e5, n)
         ks = rng.uniform(0.3, 3.0, n) * 1e8
         K = np.diag(ks + np.append(ks[1:], 0.0)) - np.diag(ks[1:], 1) - np.diag(ks[1:], -1)
         h = np.cumsum(rng.uniform(2.5, 5.0, n))
         return rf.Building(m, K, h, damping).with_period(period)
     rho = draw(st.floats(0.01, 100.0)) if kind == "frame" else None
-    return rf.uniform_building(kind, n, period, damping=damping, beam_column_ratio=rho)
+    b = rf.uniform_building(kind, n, period, damping=damping, beam_column_ratio=rho)
+    if draw(st.booleans()):
+        # the same stiffness with uneven floor masses (0.3–3 × the story mass)
+        m = b.mass * rng.uniform(0.3, 3.0, n)
+        b = rf.Building(m, b.stiffness, b.heights, damping, kind).with_period(period)
+    return b
 
 
 @st.composite
@@ -49,8 +92,9 @@ def systems(draw):
         return rf.Foundation(b, B, draw(st.floats(0.0, 3.0)) * b.mass.mean())
     H = draw(st.floats(0.5, 5.0))
     cap = b.mass.mean() * draw(st.floats(0.2, 5.0))
-    gamma = draw(st.floats(1.0, 30.0))
-    return rf.Podium(b, draw(st.integers(1, 8)), H, H / aspect, cap / (4 * gamma), cap)
+    gamma = draw(st.floats(1.0, 30.0))              # γ = m_b / (N_c m_c)
+    nc = draw(st.integers(1, 8))
+    return rf.Podium(b, nc, H, H / aspect, cap / (nc * gamma), cap)
 
 
 @st.composite
@@ -62,7 +106,7 @@ def records(draw, system):
     level = draw(st.floats(0.2, 6.0)) * a_up
     kind = draw(st.sampled_from(["sine", "ricker", "real"]))
     if kind == "real":
-        rec = rf.get_record(draw(st.sampled_from(["El Centro", "Northridge", "FF01a", "NF05b"])))
+        rec = rf.get_record(draw(st.sampled_from(RECORDS)))
         n = int(draw(st.floats(3.0, 12.0)) / rec.dt)
         start = draw(st.integers(0, rec.npts - n - 1))
         a = rec.acceleration[start:start + n]
@@ -74,46 +118,116 @@ def records(draw, system):
     return rf.ricker(period, level, dt=dt, duration=max(6 * period, 3.0))
 
 
-def _finite(resp):
-    vals = [resp.theta_max, resp.roof_displacement_max, resp.base_shear_max]
-    return all(np.isfinite(v) for v in vals)
+SERIES = ("time", "theta", "theta_dot", "D", "story_displacements", "roof_displacement",
+          "base_shear", "overturning_moment", "ground_acceleration")
+
+
+def _simulate(*args, **kw):
+    """rf.simulate, with an ill-conditioned eigenbasis (a documented NumericalWarning,
+    also kept in Response.warnings) allowed; any other warning still fails the test."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumericalWarning)
+        return rf.simulate(*args, **kw)
+
+
+def _check_run(s, rec, r):
+    """The properties every run must have."""
+    theta_ov = s.overturning_angle
+    assert np.all(np.isfinite([r.theta_max, r.roof_displacement_max, r.base_shear_max]))
+    times = np.array([e.time for e in r.events])
+    assert np.all(np.isfinite(times)) and np.all(np.diff(times) >= 0.0)
+    kinds = [e.kind for e in r.events]
+    if r.overturned:
+        # a reported overturning: the last event, once, inside the record
+        assert kinds[-1] == "overturn" and kinds.count("overturn") == 1
+        assert r.overturning_time == r.events[-1].time
+        assert rec.time[0] <= r.overturning_time <= rec.time[-1]
+    else:
+        assert r.overturning_time is None and "overturn" not in kinds
+        assert r.theta_max <= theta_ov * (1 + 1e-12)
+    if r._series is not None:
+        for name in SERIES:
+            assert np.all(np.isfinite(getattr(r, name))), name
+        samples = len(r.time) - len(r.events)
+        if r.overturned:
+            assert samples <= rec.time.size
+        else:
+            # a finished response: every sample of the record was done
+            assert samples == rec.time.size
+            assert np.abs(r.theta).max(initial=0.0) <= theta_ov * (1 + 1e-12)
+    if r.energy is not None:
+        assert all(np.isfinite(v) for v in r.energy.values()), r.energy
+        assert r.energy_balance_error < 1e-6, r.energy
+    event(f"outcome: {'overturned' if r.overturned else 'rocked' if r.uplifts else 'no uplift'}")
+    if r.warnings:
+        event("ill-conditioned eigenbasis (NumericalWarning)")
+
+
+def _events(r):
+    return [(e.time, e.kind, e.pivot) for e in r.events]
+
+
+def _label(s):
+    event(f"{s.kind} / {s.building.kind}")
 
 
 @given(data=st.data())
 def test_every_run_is_finite_balanced_and_reproducible(data):
+    _progress("full")
     s = data.draw(systems())
     rec = data.draw(records(s))
+    _label(s)
+    n = s.building.stories
     try:
-        full = rf.simulate(s, rec, model="full", series=True)
+        first = _simulate(s, rec, model="full")
     except rf.InputError as err:
-        # a mode with no participation (effective mass ~0 to round-off) is refused by name;
-        # the modes below it must still run
-        assert str(err).startswith("modes: mode ")
-        k_ok = int(str(err).split()[2]) - 1
-        assume(k_ok >= 1)
-        rf.simulate(s, rec, model="surrogate", modes=k_ok, series=False)
+        # a mode with no participation (effective mass below EFFECTIVE_MASS_FLOOR) is
+        # refused by name, by the surrogate with k = N as well; the modes below it must run
+        message = str(err)
+        assert message.startswith("modes: mode ")
+        with pytest.raises(rf.InputError) as again:
+            rf.simulate(s, rec, model="surrogate", modes=n)
+        assert str(again.value) == message
+        n = int(message.split()[2]) - 1
+        event("a mode without participation: surrogate with the modes below it")
+        assume(n >= 1)
+        first = _simulate(s, rec, model="surrogate", modes=n)
+    _check_run(s, rec, first)
+
+    # run twice: the same call on the same HybridSystem gives the same numbers, all of them
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumericalWarning)
+        again = run_hybrid(first.hybrid, rec, model=first.model)
+    assert again.summary() == first.summary()
+    assert again.energy == first.energy
+    assert _events(again) == _events(first)
+    for name in SERIES:
+        assert np.array_equal(getattr(again, name), getattr(first, name)), name
+
+    if first.model != "full":
         return
-    assert _finite(full)
-    assert np.all(np.isfinite(full.theta)) and np.all(np.isfinite(full.roof_displacement))
-    if not full.overturned:
-        assert full.theta_max <= s.overturning_angle * (1 + 1e-12)
-    else:
-        assert full.events[-1].kind == "overturn"
-    assert full.energy_balance_error < 1e-6, full.energy
-    again = rf.simulate(s, rec, model="full", series=False)
-    assert (again.theta_max, again.roof_displacement_max, again.uplifts, again.impacts) == \
-        (full.theta_max, full.roof_displacement_max, full.uplifts, full.impacts)
-    k = s.building.stories
-    sur = rf.simulate(s, rec, model="surrogate", modes=k, series=False, energy=False)
-    assert sur.theta_max == full.theta_max and sur.roof_displacement_max == full.roof_displacement_max
+    # the surrogate with k = N is the full model (a HybridSystem of its own, no energy)
+    sur = _simulate(s, rec, model="surrogate", modes=n, series=False, energy=False)
+    assert (sur.theta_max, sur.roof_displacement_max, sur.base_shear_max, sur.overturned,
+            sur.overturning_time, sur.uplifts, sur.impacts) == \
+        (first.theta_max, first.roof_displacement_max, first.base_shear_max, first.overturned,
+         first.overturning_time, first.uplifts, first.impacts)
+    assert _events(sur) == _events(first)
 
 
 @given(data=st.data())
-def test_surrogate_runs_are_finite(data):
+def test_surrogate_runs_are_finite_and_balanced(data):
+    _progress("surrogate")
     s = data.draw(systems())
     rec = data.draw(records(s))
-    r = rf.simulate(s, rec, model="surrogate", series=False)
-    assert _finite(r)
-    assert r.energy_balance_error < 1e-6
-    if not r.overturned:
-        assert r.theta_max <= s.overturning_angle * (1 + 1e-12)
+    _label(s)
+    k = min(s.building.stories, data.draw(st.sampled_from([1, 1, 2, 3])))   # the 2DOF mostly
+    try:
+        r = _simulate(s, rec, model="surrogate", modes=k)
+    except rf.InputError as err:
+        assert str(err).startswith("modes: mode ")
+        k = int(str(err).split()[2]) - 1
+        event("a mode without participation: the modes below it")
+        assume(k >= 1)
+        r = _simulate(s, rec, model="surrogate", modes=k)
+    _check_run(s, rec, r)
