@@ -68,3 +68,34 @@ def test_overturning_matches_independent_integration():
     assert ours.overturned and ref["overturned"]
     assert ours.overturning_time == pytest.approx(ref["overturning_time"], abs=1e-6)
     assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)
+
+
+@pytest.mark.parametrize("base", ["foundation", "podium"])
+def test_modes_without_participation_are_integrated(base):
+    """A building whose first mode is a rigid translation (every floor tied to the
+    ground by one spring, and to every other floor): modes 2 and 3 have Γ_n = 0 to
+    round-off, so the paper's D_n = q_n/Γ_n does not exist for them. They take no ground
+    motion at rest; on a foundation the rocking drives them (Φᵀ m h ≠ 0), on a podium
+    (lever 2H, uniform) nothing does. The engine integrates them in q coordinates and
+    matches the reference."""
+    m = np.array([1.0e5, 1.0e5, 1.0e5])
+    K = 2.0e7 * (np.eye(3) + (3.0 * np.eye(3) - np.ones((3, 3))))
+    b = rf.Building(m, K, np.array([3.0, 6.0, 9.0]), 0.05).with_period(0.5)
+    md = b.modes
+    assert np.all(np.abs(md.gamma[1:]) < 1e-9 * abs(md.gamma[0]))
+    s = _system(b, base)
+    coupled = base == "foundation"
+    assert np.all((np.abs(s.shape_coupling[1:]) > 1e-3 * abs(s.shape_coupling[0])) == coupled)
+    rec = _record("El Centro", 1.0 if base == "foundation" else 0.7)
+    ours = rf.simulate(s, rec, model="full")
+    ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+    assert ours.uplifts > 0 and not ours.overturned
+    assert ours.theta_max == pytest.approx(ref["theta_max"], rel=1e-6)
+    assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)
+    if base == "foundation":
+        assert (ours.uplifts, ours.impacts) == (ref["uplifts"], ref["impacts"])
+    assert ours.energy_balance_error < 1e-6
+    assert np.all(np.isfinite(ours.D))
+    higher = np.abs(ours.q[:, 1:]).max() / np.abs(ours.q[:, 0]).max()
+    assert higher > 1e-3 if coupled else higher < 1e-9

@@ -1,11 +1,13 @@
 """A rocking system as a piecewise-linear hybrid system: all its numbers, no I/O.
 
-State ``x = [z, ż]`` with ``z = [θ, D_1 … D_k]`` (the paper's ``q_n = Γ_n D_n``; ``k``
-retained modes, ``k = N`` is the full model). Three linear phases share it:
+State ``x = [z, ż]`` with ``z = [θ, q_1 … q_k]`` (``u_s = Φ q`` with unit-modal-mass
+shapes; the paper's ``D_n = q_n/Γ_n``, which is no coordinate for a mode that does not
+participate; ``k`` retained modes, ``k = N`` is the full model). Three linear phases
+share it:
 
-- *rest* (pivot ``s = 0``, Eq 1): ``θ = θ̇ = 0``; ``D̈_n + 2ζω_n Ḋ_n + ω_n² D_n = −ü_g``;
-- *rocking* about the right (``s = +1``) or left (``s = −1``) pivot (Eq 12 / Eq 23 in
-  the symmetric form of :meth:`~rockflex.rocking.RockingSystem.modal_matrices`):
+- *rest* (pivot ``s = 0``, Eq 1): ``θ = θ̇ = 0``; ``q̈_n + 2ζω_n q̇_n + ω_n² q_n = −L^h_n ü_g``;
+- *rocking* about the right (``s = +1``) or left (``s = −1``) pivot (Eq 12 / Eq 23, in
+  the symmetric form of :meth:`~rockflex.rocking.RockingSystem.generalized_matrices`):
   ``M z̈ + C ż + K z + s M_r e_θ = −e ü_g``.
 
 Each phase is ``ẋ = A x + b_g ü_g(t) + s b_r`` with ``ü_g`` linear between samples, so it
@@ -13,10 +15,10 @@ is advanced exactly in the eigenbasis of ``A`` (first-order hold, O(n) per step)
 
 Guards (functions that fire when they cross zero upwards): uplift ``±M_o − M_r`` at rest
 (Eq 15 / Eq 24); impact ``−s θ`` and overturning ``s θ − θ_ov`` while rocking. Resets:
-VVEL for the foundation (``Ḋ += a θ̇``, ``θ̇ = 0``, rest; Eq 18), restitution for the
-podium (``θ̇ ← r θ̇``, the pivot changes, ``Ḋ`` kept; Eq 21), with the podium returned
-to rest when ``|θ̇|`` after an impact is below ``rest_velocity`` (the end of a Zeno
-sequence of impacts).
+VVEL for the foundation (``q̇ += Φᵀ m b θ̇``, i.e. ``Ḋ += h* θ̇``, ``θ̇ = 0``, rest;
+Eq 18), restitution for the podium (``θ̇ ← r θ̇``, the pivot changes, ``q̇`` kept;
+Eq 21), with the podium returned to rest when ``|θ̇|`` after an impact is below
+``rest_velocity`` (the end of a Zeno sequence of impacts).
 """
 from __future__ import annotations
 
@@ -27,7 +29,6 @@ import numpy as np
 import scipy.linalg
 
 from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
-from .errors import InputError
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1
@@ -38,9 +39,6 @@ ZENO_FRACTION = 1e-6
 ``ZENO_FRACTION · θ_ov · √(−p²)`` (a millionth of the angular velocity scale of a
 rocking excursion to θ_ov). Below it the remaining impacts form a geometric sequence
 (ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov."""
-
-EFFECTIVE_MASS_FLOOR = 1e-12
-"""A kept mode needs an effective mass above this fraction of the building's mass."""
 
 CONDITION_LIMIT = 1e8
 """Largest condition number of a phase's eigenbasis that is used as is."""
@@ -76,15 +74,7 @@ class HybridSystem:
         sysm = self.system
         k = self.modes = sysm.check_modes(self.modes)
         md = sysm.building.modes
-        tiny = np.flatnonzero(md.effective_mass[:k] < EFFECTIVE_MASS_FLOOR * sysm.building.total_mass)
-        if tiny.size:
-            # D_n = q_n / Γ_n is no coordinate for a mode with (numerically) no participation:
-            # the rocking-phase mass matrix would be singular. Say so instead of integrating noise.
-            first = int(tiny[0]) + 1
-            raise InputError("modes", f"mode {first} has effective mass {md.effective_mass[first - 1]:.1e} kg "
-                                      f"(none, to round-off); keep fewer modes (modes < {first}) with "
-                                      f"model='surrogate'")
-        self.M, self.C, self.K, self.e = sysm.modal_matrices(k)
+        self.M, self.C, self.K, self.e = sysm.generalized_matrices(k)
         n = 2 * (k + 1)
         Minv = np.linalg.inv(self.M)
         A = np.zeros((2, n, n))
@@ -96,32 +86,32 @@ class HybridSystem:
         bg[ROCK, k + 1:] = -Minv @ self.e
         self.b_rock = np.zeros(n)
         self.b_rock[k + 1:] = -Minv[:, 0] * sysm.resisting_moment
-        # rest phase: θ, θ̇ frozen; modes decoupled (Eq 1 in D coordinates)
+        # rest phase: θ, θ̇ frozen; modes decoupled (Eq 1: q̈ + 2ζωq̇ + ω²q = −L^h ü_g)
         w, z = md.frequencies[:k], sysm.building.damping
         d = np.arange(1, k + 1)
         A[REST, d, k + 1 + d] = 1.0
         A[REST, k + 1 + d, d] = -(w**2)
         A[REST, k + 1 + d, k + 1 + d] = -2.0 * z * w
-        bg[REST, k + 2:] = -1.0
+        bg[REST, k + 2:] = -md.L_h[:k]
         self.A, self.b_ground = A, bg
 
-        psi = md.modal_vectors[:, :k]
-        self.roof_row = psi[-1]                                   # u_N = Σ Ψ_Nn D_n
-        self.shear_row = w**2 * md.effective_mass[:k]             # V_b = Σ ω² m* D
-        coupling = sysm.modal_coupling[:k]
+        self.shapes = md.shapes[:, :k]                            # u_s = Φ q
+        self.roof_row = self.shapes[-1]                           # u_N = Σ φ_Nn q_n
+        self.shear_row = w**2 * md.L_h[:k]                        # V_b = Σ ω² m* D = Σ ω² L^h q
+        coupling = sysm.shape_coupling[:k]
         out = np.zeros((2, 6, n))
         for p in (REST, ROCK):
             out[p, OUT_THETA, 0] = 1.0
             out[p, OUT_THETA_DOT, k + 1] = 1.0
             out[p, OUT_ROOF, 1:k + 1] = self.roof_row
             out[p, OUT_SHEAR, 1:k + 1] = self.shear_row
-            # M_o = E_θ ü_g + Σ c_n D̈_n with D̈ from the rest phase (Eq 15 / Eq 24)
+            # M_o = E_θ ü_g + Σ c_n q̈_n with q̈ from the rest phase (Eq 15 / Eq 24)
             out[p, OUT_MO, 1:k + 1] = -coupling * w**2
             out[p, OUT_MO, k + 2:] = -coupling * 2.0 * z * w
             out[p, OUT_POWER, k + 1:] = self.e
         self.outputs = out
-        self.mo_ground = sysm.excitation - coupling.sum()
-        self.lever = sysm.modal_lever[:k].copy()
+        self.mo_ground = sysm.excitation - coupling @ md.L_h[:k]
+        self.lever = coupling.copy()               # VVEL (Eq 18): q̇ += Φᵀ m b θ̇ (Ḋ += h* θ̇)
         self.impact = RESTITUTION if isinstance(sysm, Podium) else VVEL
         self.restitution = float(sysm.restitution) if self.impact == RESTITUTION else 0.0
         if self.rest_velocity is None:

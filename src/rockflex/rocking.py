@@ -83,6 +83,30 @@ class RockingSystem:
         return md.modal_vectors.T @ (self.building.mass * self.lever)
 
     @cached_property
+    def shape_coupling(self) -> np.ndarray:
+        """``Φᵀ m b`` per mode with unit-modal-mass shapes [kg^½·m]: the rocking
+        coupling in ``q`` coordinates (``Ψᵀ m b = Γ_n Φᵀ m b``). Unlike the coupling in
+        ``D`` it stays finite for a mode with no participation (Γ_n = 0)."""
+        md = self.building.modes
+        return md.shapes.T @ (self.building.mass * self.lever)
+
+    def generalized_matrices(self, modes: int | None = None):
+        """Rocking-phase ``(M, C, K, e)`` in ``[θ, q_1 … q_k]`` (``u_s = Φ q``, unit
+        modal masses): the congruence of :meth:`modal_matrices` by ``D_n = q_n/Γ_n``,
+        written directly so that it holds for every mode, participating or not.
+        ``M = [[I_θ, cᵀ], [c, 1]]`` with ``c = Φᵀ m b``; ``e = [E_θ, L^h]``."""
+        k = self.check_modes(modes)
+        md = self.building.modes
+        w = md.frequencies[:k]
+        M = np.eye(k + 1)
+        M[0, 0] = self.inertia
+        M[0, 1:] = M[1:, 0] = self.shape_coupling[:k]
+        C = np.diag(np.concatenate([[0.0], 2.0 * self.building.damping * w]))
+        K = np.diag(np.concatenate([[-self.rocking_stiffness], w**2]))
+        e = np.concatenate([[self.excitation], md.L_h[:k]])
+        return M, C, K, e
+
+    @cached_property
     def modal_lever(self) -> np.ndarray:
         """``a_n = (Ψᵀ m b)_n / m*_n`` [m]: ``h*_n`` (foundation, Eq 18) or ``2H``
         (podium). The VVEL impact adds ``a_n θ̇`` to ``Ḋ_n``."""

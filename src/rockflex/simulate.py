@@ -118,29 +118,31 @@ class Response:
         return self._states[1][:, self.modes + 1]
 
     @property
-    def D(self) -> np.ndarray:
-        """(T, k) modal coordinates D_n [m] (``q_n = Γ_n D_n``)."""
+    def q(self) -> np.ndarray:
+        """(T, k) modal coordinates q_n (``u_s = Φ q``, unit-modal-mass shapes) [kg^½·m]."""
         return self._states[1][:, 1:self.modes + 1]
 
     @property
-    def q(self) -> np.ndarray:
-        """(T, k) modal coordinates q_n (``u_s = Φ q``)."""
-        return self.D * self.hybrid.system.building.modes.gamma[:self.modes]
+    def D(self) -> np.ndarray:
+        """(T, k) the paper's modal coordinates ``D_n = q_n / Γ_n`` [m] (``u_s = Ψ D``);
+        0 for a mode with no participation (Γ_n = 0), which has no D."""
+        gamma = self.hybrid.system.building.modes.gamma[:self.modes]
+        safe = np.where(gamma != 0.0, gamma, 1.0)
+        return np.where(gamma != 0.0, self.q / safe, 0.0)
 
     @property
     def story_displacements(self) -> np.ndarray:
         """(T, N) floor displacements u_s relative to the base [m], rebuilt from the kept modes."""
-        psi = self.hybrid.system.building.modes.modal_vectors[:, :self.modes]
-        return self.D @ psi.T
+        return self.q @ self.hybrid.shapes.T
 
     @property
     def roof_displacement(self) -> np.ndarray:
-        return self.D @ self.hybrid.roof_row
+        return self.q @ self.hybrid.roof_row
 
     @property
     def modal_base_shears(self) -> np.ndarray:
-        """(T, k) ``V_b,n = ω_n² m*_n D_n`` [N]."""
-        return self.D * self.hybrid.shear_row
+        """(T, k) ``V_b,n = ω_n² m*_n D_n = ω_n² L^h_n q_n`` [N]."""
+        return self.q * self.hybrid.shear_row
 
     @property
     def base_shear(self) -> np.ndarray:
