@@ -99,3 +99,45 @@ def test_modes_without_participation_are_integrated(base):
     assert np.all(np.isfinite(ours.D))
     higher = np.abs(ours.q[:, 1:]).max() / np.abs(ours.q[:, 0]).max()
     assert higher > 1e-3 if coupled else higher < 1e-9
+
+
+@pytest.mark.parametrize("name, k", [("section4-foundation", 1), ("section4-foundation", 10),
+                                     ("section4-podium", 1), ("section4-podium", 4)])
+def test_matrix_exponential_propagation_matches_the_eigenbasis(name, k):
+    """The expm fallback (every phase by the exponential of its augmented matrix)
+    against the eigenbasis on well-conditioned systems: two independent propagations."""
+    from rockflex.simulate import run_hybrid
+    s = rf.load_system(name)
+    rec = _record("El Centro", 1.0)
+    eig = run_hybrid(rf.HybridSystem(s, k, propagation="eigen"), rec, series=False)
+    dense = run_hybrid(rf.HybridSystem(s, k, propagation="expm"), rec, series=False)
+    assert dense.hybrid.dense.all() and not eig.hybrid.dense.any()
+    assert (dense.uplifts, dense.impacts, dense.overturned) == (eig.uplifts, eig.impacts, eig.overturned)
+    for field in ("theta_max", "roof_displacement_max", "base_shear_max"):
+        assert getattr(dense, field) == pytest.approx(getattr(eig, field), rel=1e-9), field
+    assert dense.energy_balance_error < 1e-6
+
+
+def test_ill_conditioned_phase_falls_back_to_expm():
+    """Damping a hair below critical makes the rest phase's eigenbasis nearly defective
+    (cond > 1e8): that phase is advanced by matrix exponentials, the result says so,
+    and it matches the reference."""
+    b = rf.uniform_building("shear", 3, 0.5, damping=0.9999999999999999)
+    s = _system(b, "foundation")
+    rec = _record("Northridge", 1.5)
+    with pytest.warns(rf.NumericalWarning, match="expm fallback"):
+        ours = rf.simulate(s, rec, model="full", series=False)
+    assert ours.hybrid.dense.tolist() == [True, False]
+    assert any("expm fallback" in w for w in ours.warnings)
+    ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+    assert ours.uplifts > 0
+    assert ours.theta_max == pytest.approx(ref["theta_max"], rel=1e-6)
+    assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)
+    assert (ours.uplifts, ours.impacts) == (ref["uplifts"], ref["impacts"])
+    assert ours.energy_balance_error < 1e-6
+
+
+def test_propagation_is_checked():
+    with pytest.raises(rf.InputError, match="propagation"):
+        rf.HybridSystem(rf.load_system("section4-foundation"), 1, propagation="taylor").dense

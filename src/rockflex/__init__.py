@@ -11,7 +11,7 @@ from .hybrid import HybridSystem, hybrid_system
 from .records import (Record, cycloidal_pulse, get_record, list_records, load as load_record,
                       read_record, ricker, sine_pulse, suite_records)
 from .rocking import G, Foundation, Podium, RockingSystem
-from .simulate import Response, simulate
+from .simulate import NumericalWarning, Response, simulate
 from .systems import PRESETS, load_system, preset, system_from_dict, system_to_dict
 from .uplifted import UpliftedModes, uplifted_modes
 from .sweep import load_spec, run_sweep, summarize
@@ -23,7 +23,7 @@ __all__ = [
     "Building", "ModalProperties", "modal_properties", "uniform_building", "InputError",
     "HybridSystem", "hybrid_system", "Record", "cycloidal_pulse", "get_record", "list_records",
     "load_record", "read_record", "ricker", "sine_pulse", "suite_records", "G", "Foundation",
-    "Podium", "RockingSystem", "Response", "simulate", "PRESETS", "load_system", "preset",
+    "Podium", "RockingSystem", "NumericalWarning", "Response", "simulate", "PRESETS", "load_system", "preset",
     "system_from_dict", "system_to_dict", "UpliftedModes", "uplifted_modes",
     "load_spec", "run_sweep", "summarize", "fit_lognormal", "pseudo_acceleration",
 ]

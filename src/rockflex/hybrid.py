@@ -28,6 +28,7 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
+from .errors import InputError
 from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
 from .rocking import Podium, RockingSystem
 
@@ -40,8 +41,12 @@ ZENO_FRACTION = 1e-6
 rocking excursion to θ_ov). Below it the remaining impacts form a geometric sequence
 (ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov."""
 
-CONDITION_LIMIT = 1e8
-"""Largest condition number of a phase's eigenbasis that is used as is."""
+CONDITION_LIMIT = 1e3
+"""Largest condition number of a phase's (balanced) eigenbasis that is used as is; a
+phase above it is advanced by matrix exponentials (the expm fallback). The eigenbasis
+path loses digits about as cond²·1e-17 (measured near critical damping: 1e-10 at cond
+1.4e3, 2e-8 at 1.4e5, 5e-6 at 1.4e6); over the valid parameter ranges the condition
+number stays below ~500 (median 30)."""
 
 
 
@@ -65,6 +70,10 @@ class HybridSystem:
     system: RockingSystem
     modes: int
     rest_velocity: float | None = None
+    propagation: str = "auto"
+    """How the phases are advanced: "auto" (in their eigenbasis, by matrix exponentials
+    when that basis is ill-conditioned: condition number above CONDITION_LIMIT),
+    "eigen" (always the eigenbasis) or "expm" (always matrix exponentials)."""
     M: np.ndarray = field(init=False)
     C: np.ndarray = field(init=False)
     K: np.ndarray = field(init=False)
@@ -170,13 +179,26 @@ class HybridSystem:
         return self._eigen
 
     @cached_property
-    def notes(self) -> list[str]:
-        """Numerical warnings about this system (ill-conditioned eigenbasis)."""
+    def dense(self) -> np.ndarray:
+        """(2,) bool: the phases advanced by matrix exponentials instead of their eigenbasis."""
+        if self.propagation not in ("auto", "eigen", "expm"):
+            raise InputError("propagation", f"must be 'auto', 'eigen' or 'expm', got {self.propagation!r}")
+        if self.propagation == "expm":
+            return np.ones(2, bool)
         cond = self.eigen()[3]
-        if cond.max() > CONDITION_LIMIT:
-            return [f"eigenbasis of the {'rocking' if cond[ROCK] > CONDITION_LIMIT else 'rest'} phase is "
-                    f"ill-conditioned (cond {cond.max():.2e}); events may lose digits"]
-        return []
+        return (cond > CONDITION_LIMIT) & (self.propagation == "auto")
+
+    @cached_property
+    def notes(self) -> list[str]:
+        """Numerical warnings about this system (ill-conditioned eigenbasis, and what was done)."""
+        cond = self.eigen()[3]
+        notes = []
+        for p, name in ((REST, "rest"), (ROCK, "rocking")):
+            if cond[p] > CONDITION_LIMIT:
+                action = ("it is advanced by matrix exponentials instead (expm fallback)" if self.dense[p]
+                          else "events may lose digits (propagation='eigen')")
+                notes.append(f"eigenbasis of the {name} phase is ill-conditioned (cond {cond[p]:.2e}); {action}")
+        return notes
 
     def kernel_arrays(self):
         """The arrays the integrator takes, in the eigenbasis (computed once).
@@ -184,22 +206,44 @@ class HybridSystem:
         A real state has conjugate coordinates on a conjugate pair of eigenvalues, so
         only one of each pair is integrated (:func:`conjugate_representatives`): ``lam``
         is ``(2, m)`` with ``m ≈ n/2 + 1``, ``V`` ``(2, n, m)`` and ``W`` ``(2, m, n)``,
-        and ``x = Re(V y)`` still; phase p uses the first ``sizes[p]`` entries."""
+        and ``x = Re(V y)`` still; phase p uses the first ``sizes[p]`` entries. A dense
+        phase (:attr:`dense`) keeps y = x and comes with its augmented matrix ``Z``
+        (``ż = Z z`` for ``z = [x, ü_g, ü_g', s]``); the other's ``Z`` is (0, 0)."""
         if self._kernel is None:
-            k = self.modes
+            k, n = self.modes, self.state_size
+            lam, V, W, _ = self.eigen()
             # at rest θ = θ̇ = 0: their (zero-eigenvalue, unit-vector) coordinates are dropped
-            lam, V, W, sizes = conjugate_representatives(*self.eigen()[:3], frozen=((0, k + 1), ()))
+            lam, V, W, sizes = conjugate_representatives(lam, V, W, frozen=((0, k + 1), ()))
+            dense = self.dense
+            b_rock = np.stack([np.zeros(n), self.b_rock])
+            Z = [np.zeros((0, 0)), np.zeros((0, 0))]
+            if dense.any():
+                m = n
+                lam = np.pad(lam, ((0, 0), (0, m - lam.shape[1])))
+                V = np.pad(V, ((0, 0), (0, 0), (0, m - V.shape[2])))
+                W = np.pad(W, ((0, 0), (0, m - W.shape[1]), (0, 0)))
+                for p in np.flatnonzero(dense):
+                    lam[p], V[p], W[p], sizes[p] = 0.0, np.eye(n), np.eye(n), n
+                    Z[p] = np.zeros((n + 3, n + 3))
+                    Z[p][:n, :n] = self.A[p]
+                    Z[p][:n, n] = self.b_ground[p]
+                    Z[p][n, n + 1] = 1.0
+                    Z[p][:n, n + 2] = b_rock[p]
             beta = np.einsum("pij,pj->pi", W, self.b_ground)
-            gam = np.zeros_like(beta)
-            gam[ROCK] = W[ROCK] @ self.b_rock
+            gam = np.einsum("pij,pj->pi", W, b_rock)
             outputs = np.einsum("pri,pij->prj", self.outputs.astype(complex), V)
-            # rate of M_o at rest: Re(o∘λ · y) + Re(o·β) ü_g (+ the ü_g term's slope)
+            # rate of M_o at rest: Re(R · y) + r_β ü_g (+ the ü_g term's slope), with
+            # R = o∘λ in the eigenbasis, o A in a dense phase
             mo = outputs[:, OUT_MO, :]
             mo_rate_row = mo * lam
             mo_rate_beta = np.einsum("pi,pi->p", mo, beta).real
             mo_rate_gam = np.einsum("pi,pi->p", mo, gam).real
+            for p in np.flatnonzero(dense):
+                mo_rate_row[p] = self.outputs[p, OUT_MO] @ self.A[p]
+                mo_rate_beta[p] = self.outputs[p, OUT_MO] @ self.b_ground[p]
+                mo_rate_gam[p] = self.outputs[p, OUT_MO] @ b_rock[p]
             self._kernel = (lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
-                            mo_rate_beta, mo_rate_gam, sizes)
+                            mo_rate_beta, mo_rate_gam, sizes, Z[REST], Z[ROCK])
         return self._kernel
 
     def nominal_step(self, h: float, energy: bool = True):

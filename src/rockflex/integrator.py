@@ -75,9 +75,51 @@ def _exp_phi(z):
     return ez, p1, (p1 - 1.0) * iz
 
 
+EXPM_TERMS = 18
+"""Taylor terms of the matrix exponential after scaling to norm ≤ 1/2 (error < 1e-21)."""
+
+
 @njit(cache=True)
-def _advance(lam, beta, gam, sgn, y0, tau, uc, slope, out):
-    """out ← y(τ) from y0 (see module docstring)."""
+def _expm(Z, tau):
+    """exp(Zτ) by scaling and squaring of its Taylor series (Horner's rule)."""
+    n = Z.shape[0]
+    norm = 0.0
+    for i in range(n):
+        norm = max(norm, np.abs(Z[i]).sum() * tau)
+    squarings = 0
+    while norm > 0.5:
+        norm *= 0.5
+        squarings += 1
+    X = Z * (tau / 2.0**squarings)
+    eye = np.eye(n)
+    F = eye.copy()
+    for term in range(EXPM_TERMS, 0, -1):       # F ← I + X F / term
+        F = eye + (X @ F) / term
+    for _ in range(squarings):
+        F = F @ F
+    return F
+
+
+@njit(cache=True)
+def _advance_dense(Z, sgn, y0, tau, uc, slope, out):
+    """out ← x(τ) of a dense phase (y = x): the exponential of its augmented matrix
+    ``Z`` acting on ``[x, ü_g, ü_g', s]`` (the expm fallback)."""
+    n = Z.shape[0] - 3
+    F = _expm(Z, tau)
+    for i in range(n):
+        acc = F[i, n] * uc + F[i, n + 1] * slope + F[i, n + 2] * sgn
+        for j in range(n):
+            acc += F[i, j] * y0[j].real
+        out[i] = acc
+
+
+@njit(cache=True)
+def _advance(lam, beta, gam, Zp, sgn, y0, tau, uc, slope, out):
+    """out ← y(τ) from y0 (see module docstring); a dense phase (``Zp`` not empty) by
+    :func:`_advance_dense`."""
+    if Zp.shape[0] > 0:
+        _advance_dense(Zp, sgn, y0, tau, uc, slope, out)
+        return
     for i in range(lam.size):
         ez, p1, p2 = _exp_phi(lam[i] * tau)
         out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
@@ -92,9 +134,17 @@ def _dot_re(o, y):
 
 
 @njit(cache=True)
-def _dot_re_rate(o, lam, beta, gam, sgn, y, u):
-    """Re(o · ẏ) with ẏ = λ y + β u + s γ."""
+def _dot_re_rate(o, lam, beta, gam, Zp, sgn, y, u):
+    """Re(o · ẏ) with ẏ = λ y + β u + s γ (a dense phase: ẏ = A y + b_g u + s b_r)."""
     acc = 0.0
+    if Zp.shape[0] > 0:
+        n = Zp.shape[0] - 3
+        for i in range(n):
+            v = Zp[i, n] * u + Zp[i, n + 2] * sgn
+            for j in range(n):
+                v += Zp[i, j] * y[j].real
+            acc += o[i].real * v
+        return acc
     for i in range(o.size):
         v = lam[i] * y[i] + beta[i] * u + sgn * gam[i]
         acc += o[i].real * v.real - o[i].imag * v.imag
@@ -116,25 +166,25 @@ def _guard(gk, out_rows, y, u, mo_ground, m_r, theta_ov, sgn):
 
 
 @njit(cache=True)
-def _guard_rate(gk, out_rows, lam, beta, gam, sgn, y, u, slope, mo_ground):
+def _guard_rate(gk, out_rows, lam, beta, gam, Zp, sgn, y, u, slope, mo_ground):
     if gk == 0:
-        return _dot_re_rate(out_rows[4], lam, beta, gam, sgn, y, u) + mo_ground * slope
+        return _dot_re_rate(out_rows[4], lam, beta, gam, Zp, sgn, y, u) + mo_ground * slope
     if gk == 1:
-        return -(_dot_re_rate(out_rows[4], lam, beta, gam, sgn, y, u) + mo_ground * slope)
-    thd = _dot_re_rate(out_rows[0], lam, beta, gam, sgn, y, u)
+        return -(_dot_re_rate(out_rows[4], lam, beta, gam, Zp, sgn, y, u) + mo_ground * slope)
+    thd = _dot_re_rate(out_rows[0], lam, beta, gam, Zp, sgn, y, u)
     if gk == 2:
         return -sgn * thd
     return sgn * thd
 
 
 @njit(cache=True)
-def _guard_at(gk, tau, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
-    _advance(lam, beta, gam, sgn, y0, tau, uc, slope, work)
+def _guard_at(gk, tau, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
+    _advance(lam, beta, gam, Zp, sgn, y0, tau, uc, slope, work)
     return _guard(gk, out_rows, work, uc + slope * tau, mo_ground, m_r, theta_ov, sgn)
 
 
 @njit(cache=True)
-def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
+def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
     """Root of a guard bracketed by g(lo) ≤ 0 < g(hi): Newton's method on the exact
     solution, kept inside the bracket (bisection when a Newton step leaves it or
     converges slowly). Returns a time within TIME_TOLERANCE of the crossing at which the
@@ -144,7 +194,7 @@ def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, sgn, y0, uc, slope, out_rows, 
         t = 0.5 * (lo + hi)
     step_old = hi - lo
     for _ in range(100):
-        _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
+        _advance(lam, beta, gam, Zp, sgn, y0, t, uc, slope, work)
         u = uc + slope * t
         g = _guard(gk, out_rows, work, u, mo_ground, m_r, theta_ov, sgn)
         if g > 0.0:
@@ -153,7 +203,7 @@ def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, sgn, y0, uc, slope, out_rows, 
             lo, glo = t, g
         if hi - lo <= TIME_TOLERANCE:
             break
-        r = _guard_rate(gk, out_rows, lam, beta, gam, sgn, work, u, slope, mo_ground)
+        r = _guard_rate(gk, out_rows, lam, beta, gam, Zp, sgn, work, u, slope, mo_ground)
         tn = t - g / r if r != 0.0 else lo - 1.0
         if r != 0.0 and abs(tn - t) <= 0.25 * TIME_TOLERANCE:
             # Newton has converged: step onto the event side of the crossing
@@ -166,7 +216,7 @@ def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, sgn, y0, uc, slope, out_rows, 
 
 
 @njit(cache=True)
-def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground,
+def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground,
                     m_r, theta_ov, work):
     """Earliest upward crossing of guard ``gk`` in (0, τ], or −1.
 
@@ -186,14 +236,14 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
         # which sets the scale of both searches; after an uplift the scale is the step.
         t = tau
         if gk == 2:
-            v0 = -_guard_rate(gk, out_rows, lam, beta, gam, sgn, y0, uc, slope, mo_ground)   # s·θ̇₀
-            a0 = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, y0, uc) * sgn                # s·θ̈₀
+            v0 = -_guard_rate(gk, out_rows, lam, beta, gam, Zp, sgn, y0, uc, slope, mo_ground)   # s·θ̇₀
+            a0 = _dot_re_rate(out_rows[1], lam, beta, gam, Zp, sgn, y0, uc) * sgn                # s·θ̈₀
             if v0 > 0.0 and a0 < 0.0:
                 t = min(-2.0 * v0 / a0, tau)
         found = False
         for _ in range(60):
             t *= 0.5
-            gt = _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
+            gt = _guard_at(gk, t, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
             if gt < 0.0:
                 lo, glo, found = t, gt, True
                 break
@@ -202,24 +252,24 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
         prev_t, prev_g = lo, glo
         for _ in range(80):
             t = min(1.5 * prev_t, tau)
-            gt = g_end if t == tau else _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows,
+            gt = g_end if t == tau else _guard_at(gk, t, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows,
                                                   mo_ground, m_r, theta_ov, work)
             if gt > 0.0:
-                return _locate(gk, prev_t, prev_g, t, gt, lam, beta, gam, sgn, y0, uc, slope, out_rows,
+                return _locate(gk, prev_t, prev_g, t, gt, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows,
                                mo_ground, m_r, theta_ov, work)
             if t == tau:
                 return -1.0
             prev_t, prev_g = t, gt
         return -1.0
     if g_end > 0.0:
-        return _locate(gk, lo, glo, tau, g_end, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground,
+        return _locate(gk, lo, glo, tau, g_end, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground,
                        m_r, theta_ov, work)
     # both ends ≤ 0: an interior maximum can still cross
-    r0 = _guard_rate(gk, out_rows, lam, beta, gam, sgn, y0, uc, slope, mo_ground)
+    r0 = _guard_rate(gk, out_rows, lam, beta, gam, Zp, sgn, y0, uc, slope, mo_ground)
     if r0 <= 0.0:
         return -1.0
-    _advance(lam, beta, gam, sgn, y0, tau, uc, slope, work)
-    r1 = _guard_rate(gk, out_rows, lam, beta, gam, sgn, work, uc + slope * tau, slope, mo_ground)
+    _advance(lam, beta, gam, Zp, sgn, y0, tau, uc, slope, work)
+    r1 = _guard_rate(gk, out_rows, lam, beta, gam, Zp, sgn, work, uc + slope * tau, slope, mo_ground)
     if r1 >= 0.0:
         return -1.0
     # cubic Hermite bound of the interior maximum; scan only if it might cross
@@ -230,16 +280,16 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, sgn, y0, uc, slope, o
     prev_t, prev_g = 0.0, g0
     for j in range(1, nsub):
         t = tau * j / nsub
-        gt = _guard_at(gk, t, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
+        gt = _guard_at(gk, t, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
         if gt > 0.0:
-            return _locate(gk, prev_t, prev_g, t, gt, lam, beta, gam, sgn, y0, uc, slope, out_rows,
+            return _locate(gk, prev_t, prev_g, t, gt, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows,
                            mo_ground, m_r, theta_ov, work)
         prev_t, prev_g = t, gt
     return -1.0
 
 
 @njit(cache=True)
-def _bounce_return(tau, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
+def _bounce_return(tau, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
     """The return to θ = 0 of a rocking phase that starts at an impact (podium), or −1.
 
     It leaves zero with ``s·θ̇₀ > 0`` and, while its excursion is small, comes back near
@@ -250,8 +300,8 @@ def _bounce_return(tau, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground,
     ``[t_r/2, min(2t_r, τ)]``. The time returned is within TIME_TOLERANCE past the
     crossing; ``work`` then holds the state at it (the second value is True) or at the
     last Newton iterate."""
-    v0 = -_guard_rate(2, out_rows, lam, beta, gam, sgn, y0, uc, slope, mo_ground)    # s·θ̇₀
-    a0 = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, y0, uc) * sgn                 # s·θ̈₀
+    v0 = -_guard_rate(2, out_rows, lam, beta, gam, Zp, sgn, y0, uc, slope, mo_ground)    # s·θ̇₀
+    a0 = _dot_re_rate(out_rows[1], lam, beta, gam, Zp, sgn, y0, uc) * sgn                 # s·θ̈₀
     if not (v0 > 0.0 and a0 < 0.0):
         return -1.0, False
     t_r = -2.0 * v0 / a0
@@ -261,10 +311,10 @@ def _bounce_return(tau, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground,
         return -1.0, False
     t = t_r
     for _ in range(12):
-        _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
+        _advance(lam, beta, gam, Zp, sgn, y0, t, uc, slope, work)
         u = uc + slope * t
         g = _guard(2, out_rows, work, u, mo_ground, m_r, theta_ov, sgn)
-        r = _guard_rate(2, out_rows, lam, beta, gam, sgn, work, u, slope, mo_ground)
+        r = _guard_rate(2, out_rows, lam, beta, gam, Zp, sgn, work, u, slope, mo_ground)
         if r <= 0.0:
             return -1.0, False              # the guard is not rising towards the return
         step = g / r
@@ -276,7 +326,7 @@ def _bounce_return(tau, lam, beta, gam, sgn, y0, uc, slope, out_rows, mo_ground,
             return -1.0, False
         # Newton's error after this step is about |g''/(2g')|·step²; past the crossing
         # by a tolerance it can stop without evaluating again
-        thdd = _dot_re_rate(out_rows[1], lam, beta, gam, sgn, work, u) * sgn      # s·θ̈ = −g''
+        thdd = _dot_re_rate(out_rows[1], lam, beta, gam, Zp, sgn, work, u) * sgn      # s·θ̈ = −g''
         if abs(thdd) * step * step <= 0.2 * r * TIME_TOLERANCE:
             return tn + 0.5 * TIME_TOLERANCE, False
         t = tn
@@ -302,7 +352,7 @@ def _to_modal(W, x, y):
 
 
 @njit(cache=True)
-def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, damp, nodes, weights, work):
+def _energy_quadrature(lam, beta, gam, Zp, sgn, y0, tau, uc, slope, out_rows, Vvel, damp, nodes, weights, work):
     """∫ input power, ∫ damping power and ∫ |input power| over (0, τ) by 4-point Gauss–Legendre on the
     exact solution, on panels short enough that the fastest mode turns by at most
     ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
@@ -320,7 +370,7 @@ def _energy_quadrature(lam, beta, gam, sgn, y0, tau, uc, slope, out_rows, Vvel, 
         left = pnl * width
         for g in range(nodes.size):
             t = left + 0.5 * width * (1.0 + nodes[g])
-            _advance(lam, beta, gam, sgn, y0, t, uc, slope, work)
+            _advance(lam, beta, gam, Zp, sgn, y0, t, uc, slope, work)
             u = uc + slope * t
             pin = -u * _dot_re(out_rows[5], work)
             w_in += 0.5 * width * weights[g] * pin
@@ -410,7 +460,7 @@ def _hermite_may_cross(g0, r0, g1, r1, h):
 
 @njit(cache=True)
 def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam, sizes,
-        mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat, damp,
+        Z_rest, Z_rock, mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat, damp,
         h0, E, C0, C1, CC, EN, A0, A1, AC, GT, GW, store, energy,
         series, series_phase, ev_time, ev_kind, ev_pivot, ev_state, nodes, weights):
     """Integrate one record. Returns (status, n_events, n_samples_done, peaks(3),
@@ -419,7 +469,9 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     ``E, C0, C1, CC`` (2, n): one step of the nominal length ``h0`` in each phase;
     ``EN, A0, A1, AC`` (2, G, n) the same to the energy quadrature nodes at times
     ``GT`` (G,) with weights ``GW`` (G,). ``series`` (n_samples, n) complex receives y
-    at each sample when ``store``; ``series_phase`` the pivot s (0 rest)."""
+    at each sample when ``store``; ``series_phase`` the pivot s (0 rest). Phase p uses
+    the first ``sizes[p]`` coordinates; ``Z_rest``, ``Z_rock``: the augmented matrix
+    of a phase advanced by matrix exponentials (y = x there), or (0, 0)."""
     n = lam.shape[1]
     nk = k + 1
     zero = np.zeros(n, dtype=np.complex128)
@@ -459,6 +511,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     p = -1
     m = sizes[0]
     rows, lam_p, beta_p, gam = outputs[0, :, :m], lam[0, :m], beta[0, :m], zero[:m]
+    Zp = Z_rest
+    fastable = Zp.shape[0] == 0          # a dense phase takes the general path
     E_p, C0_p, C1_p, CC_p = E[0, :m], C0[0, :m], C1[0, :m], CC[0, :m]
     EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[0, :, :m], A0[0, :, :m], A1[0, :, :m], AC[0, :, :m], V[0, nk:, :m]
     mo_rate_p = mo_rate_row[0, :m]
@@ -481,11 +535,13 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 m = sizes[p]
                 rows, lam_p, beta_p = outputs[p, :, :m], lam[p, :m], beta[p, :m]
                 gam = gam_rock[:m] if p == 1 else zero[:m]
+                Zp = Z_rock if p == 1 else Z_rest
+                fastable = Zp.shape[0] == 0
                 E_p, C0_p, C1_p, CC_p = E[p, :m], C0[p, :m], C1[p, :m], CC[p, :m]
                 EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p, :, :m], A0[p, :, :m], A1[p, :, :m], AC[p, :, :m], V[p, nk:, :m]
                 mo_rate_p = mo_rate_row[0, :m]
             # ---- fast path: a whole nominal step that starts no phase ------------
-            if tc == 0.0 and nominal and not fresh:
+            if tc == 0.0 and nominal and fastable and not fresh:
                 suspect = -1
                 if p == 0:
                     mo1, dmo1, roof1, vb1 = _fast_step_outputs(E_p, C0_p, C1_p, CC_p, sgn, y, u0, u1, ynew,
@@ -534,14 +590,14 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             at_event = False               # ynew already holds the state at the event
             if p == 1 and fresh and not lifted:
                 # a rocking phase started by an impact: its return to θ = 0, predicted
-                tb, in_work = _bounce_return(tau, lam_p, beta_p, gam, sgn, y, uc, slope, rows, mo_ground,
+                tb, in_work = _bounce_return(tau, lam_p, beta_p, gam, Zp, sgn, y, uc, slope, rows, mo_ground,
                                              m_r, theta_ov, work)
                 if tb > 0.0:
                     if in_work:
                         for i in range(m):
                             ynew[i] = work[i]
                     else:
-                        _advance(lam_p, beta_p, gam, sgn, y, tb, uc, slope, ynew)
+                        _advance(lam_p, beta_p, gam, Zp, sgn, y, tb, uc, slope, ynew)
                     # no overturning before it (cubic Hermite bound of the excursion on (0, tb))
                     if not _hermite_may_cross(sgn * _dot_re(rows[OUT_THETA], y) - theta_ov,
                                               sgn * _dot_re(rows[OUT_THETA_DOT], y),
@@ -551,11 +607,11 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             if at_event:
                 pass
             elif p == 0:
-                _advance(lam_p, beta_p, gam, sgn, y, tau, uc, slope, ynew)
+                _advance(lam_p, beta_p, gam, Zp, sgn, y, tau, uc, slope, ynew)
                 if uplift_armed:
                     for gk in range(2):
                         g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
-                        tt = _first_crossing(gk, tau, g_end, False, lam_p, beta_p, gam, sgn, y, uc, slope,
+                        tt = _first_crossing(gk, tau, g_end, False, lam_p, beta_p, gam, Zp, sgn, y, uc, slope,
                                              rows, mo_ground, m_r, theta_ov, work)
                         if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
                             t_ev, g_ev = tt, gk
@@ -565,10 +621,10 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                             _guard(1, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0):
                         uplift_armed = True
             else:
-                _advance(lam_p, beta_p, gam, sgn, y, tau, uc, slope, ynew)
+                _advance(lam_p, beta_p, gam, Zp, sgn, y, tau, uc, slope, ynew)
                 for gk in range(2, 4):
                     g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
-                    tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam_p, beta_p, gam, sgn, y, uc,
+                    tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam_p, beta_p, gam, Zp, sgn, y, uc,
                                          slope, rows, mo_ground, m_r, theta_ov, work)
                     if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
                         t_ev, g_ev = tt, gk
@@ -583,7 +639,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                     continue
             if t_ev < 0.0:
                 if energy:
-                    a_, b_, c_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, tau, uc, slope, rows,
+                    a_, b_, c_ = _energy_quadrature(lam_p, beta_p, gam, Zp, sgn, y, tau, uc, slope, rows,
                                                 Vvel_p, damp, nodes, weights, work)
                     w_in += a_
                     w_d += b_
@@ -600,13 +656,13 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 break
             # ---- advance to the event and apply its reset -------------------------
             if energy:
-                a_, b_, c_ = _energy_quadrature(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, rows,
+                a_, b_, c_ = _energy_quadrature(lam_p, beta_p, gam, Zp, sgn, y, t_ev, uc, slope, rows,
                                             Vvel_p, damp, nodes, weights, work)
                 w_in += a_
                 w_d += b_
                 w_gross += c_
             if not at_event:
-                _advance(lam_p, beta_p, gam, sgn, y, t_ev, uc, slope, ynew)
+                _advance(lam_p, beta_p, gam, Zp, sgn, y, t_ev, uc, slope, ynew)
             _to_state(V[p], ynew, x)
             tc += t_ev
             te = t0 + tc
