@@ -4,6 +4,7 @@
     python benchmarks/sweep.py --quick    # 10 x 44 x 2
     python benchmarks/sweep.py --cores 1,2,4 --dask
     python benchmarks/sweep.py --model full   # the same sweep with the full 10-story model
+    python benchmarks/sweep.py --thirty       # the records as 30 s at dt = 0.01 s (the target's)
 
 The system is the 10-story shear building of the paper on a rocking foundation (base of
 one floor mass), surrogate model with one mode (2DOF), T_1 from 0.2 to 4 s, h*_1/B from
@@ -26,14 +27,23 @@ import warnings
 import numpy as np
 
 
-def spec(quick: bool, model: str = "surrogate") -> dict:
+def spec(quick: bool, model: str = "surrogate", thirty: bool = False) -> dict:
     n_periods, ratios = (10, [3.0, 11.0]) if quick else (100, [3.0, 5.0, 7.0, 9.0, 11.0])
     return {"system": {"building": {"kind": "shear", "stories": 10, "story_height": 3.0, "story_mass": 1e5,
                                     "damping": 0.05},
                        "base": {"kind": "foundation", "mass": 1e5}},
             "sweep": {"period": {"start": 0.2, "stop": 4.0, "num": n_periods}, "aspect_ratio": ratios},
-            "records": {"suite": "far-field"},
+            "records": thirty_second_records() if thirty else {"suite": "far-field"},
             "model": {"kind": "surrogate", "modes": 1} if model == "surrogate" else {"kind": "full"}}
+
+
+def thirty_second_records():
+    """The 44 far-field components as the target's records: 30 s at dt = 0.01 s (3,000
+    samples), resampled linearly, zero after a record's end."""
+    import rockflex as rf
+    t = np.arange(3000) * 0.01
+    return [rf.Record(t, np.interp(t, r.time, r.acceleration, right=0.0), name=r.name)
+            for r in rf.suite_records("far-field")]
 
 
 def engine_only(s) -> tuple[float, int]:
@@ -74,6 +84,8 @@ def main(argv=None):
     ap.add_argument("--no-engine", action="store_true", help="skip the engine-only row")
     ap.add_argument("--model", choices=["surrogate", "full"], default="surrogate",
                     help="the 2DOF surrogate (default) or the full 10-story model")
+    ap.add_argument("--thirty", action="store_true",
+                    help="the records resampled to 30 s at dt = 0.01 s (the throughput target's records)")
     args = ap.parse_args(argv)
 
     import xarray as xr
@@ -84,7 +96,7 @@ def main(argv=None):
     from rockflex import sweep as sw
 
     t0 = time.perf_counter()
-    s = sw.spec_from_dict(spec(args.quick, args.model))
+    s = sw.spec_from_dict(spec(args.quick, args.model, args.thirty))
     load = time.perf_counter() - t0
     warm()                    # forked workers inherit the loaded engine
     cores = [int(c) for c in args.cores.split(",")]
@@ -135,6 +147,10 @@ def main(argv=None):
               f"wall-clock rates; CPU s counts this process and its worker processes)")
     con.print(f"overturned: {float(reference['overturned'].mean()):.1%} of the analyses; "
               f"chunks of {sw.default_chunk_size(s.size)} analyses")
+    steps = float(np.mean([r.npts for r in s.records]))
+    con.print(f"records: {steps:,.0f} samples on average; per 30 s record at dt = 0.01 s (3,000 samples) "
+              f"the 1-core sweep rate is {base_rate * steps / 3000:,.0f} analyses/s"
+              if base_rate else f"records: {steps:,.0f} samples on average")
 
 
 if __name__ == "__main__":
