@@ -103,3 +103,23 @@ def test_superstructure_too_flexible_to_rock():
     assert r.uplifts == 0 and r.theta_max == 0.0
     rigid = rf.Foundation(rf.uniform_building("shear", 10, 0.05), f.half_width, 1e5)
     assert rf.simulate(rigid, rf.get_record("El Centro"), model="full", series=False).uplifts > 0
+
+
+@pytest.mark.parametrize("model", ["surrogate", "full"])
+def test_a_decay_into_a_long_zero_tail_ends_exactly_at_zero(model):
+    """A stiff building on slender podium columns (r = 0.9992): a Zeno sequence of
+    thousands of impacts, then free vibration that decays for minutes of zero record.
+    The state must reach exactly zero rather than linger in subnormal numbers (which
+    round to themselves under the decay and make every later step ~100× slower)."""
+    b = rf.uniform_building("shear", 3, 0.02)
+    pod = rf.Podium(b, 4, 1.0, 0.02, b.mass.mean() / 40, b.mass.mean())
+    assert pod.restitution > 0.999
+    a_up = pod.resisting_moment / pod.excitation
+    pulse = rf.sine_pulse(0.3, 1.2 * a_up, dt=0.01, duration=1.0)
+    t = np.arange(0.0, 240.0, 0.01)
+    rec = rf.Record(t, np.interp(t, pulse.time, pulse.acceleration, right=0.0))
+    r = rf.simulate(pod, rec, model=model)
+    kinds = [e.kind for e in r.events]
+    assert r.impacts > 3000 and kinds[-1] == "rest" and not r.overturned
+    assert r.energy_balance_error < 1e-6
+    assert np.all(r.q[-1] == 0.0) and r.theta[-1] == 0.0 and r.roof_displacement[-1] == 0.0

@@ -27,6 +27,10 @@ from numba import njit
 TIME_TOLERANCE = 1e-12
 """Events are located to this many seconds."""
 
+TINY = 1e-250
+"""Parts of coordinates and coefficients below this are zero (SI units: far below any
+physical quantity, far above the subnormal range that would slow the arithmetic)."""
+
 GAUSS_NODES = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
 GAUSS_WEIGHTS = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
 
@@ -431,6 +435,17 @@ def _fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, dam
 
 
 @njit(cache=True)
+def _flush_tiny(y):
+    """Zero the parts of y below TINY: a free vibration decaying in a long zero tail
+    would otherwise end in subnormal numbers, whose arithmetic is ~100× slower (and
+    which round to themselves under the decay, so they never reach zero)."""
+    for i in range(y.size):
+        re, im = y[i].real, y[i].imag
+        if abs(re) < TINY or abs(im) < TINY:
+            y[i] = complex(0.0 if abs(re) < TINY else re, 0.0 if abs(im) < TINY else im)
+
+
+@njit(cache=True)
 def _kinetic(x, Mmat, nk):
     ke = 0.0
     for a in range(nk):
@@ -742,6 +757,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             peaks[1] = abs(roof)
         if abs(vb) > peaks[2]:
             peaks[2] = abs(vb)
+        if j & 255 == 255:
+            _flush_tiny(y)
         if store:
             series[j + 1, :] = y
             series_phase[j + 1] = sgn
@@ -785,7 +802,12 @@ def propagation_coefficients(lam, beta, gam, times, h):
     A1 = beta * t * t * p2 / h
     A0 = beta * t * p1 - A1
     AC = gam * t * p1
-    return E, A0, A1, AC
+    return tuple(_flush(c) for c in (E, A0, A1, AC))
+
+
+def _flush(c):
+    """Zero the parts below TINY (subnormal arithmetic is ~100× slower, and they weigh nothing)."""
+    return np.where(np.abs(c.real) < TINY, 0.0, c.real) + 1j * np.where(np.abs(c.imag) < TINY, 0.0, c.imag)
 
 
 def nominal_step(lam, beta, gam, h, energy=True):
