@@ -26,7 +26,7 @@ result in docs/robustness.md)::
         --hypothesis-show-statistics --hypothesis-seed=20261212 > /tmp/prop10k/run.log 2>&1 &
 
 ``ROCKFLEX_HYPOTHESIS_PROGRESS`` (optional) names a file that gets one line per example
-(time, test), to follow a long run. ``ROCKFLEX_HYPOTHESIS=medium`` runs
+(start time, test, what was drawn), to follow a long run and find its slow examples. ``ROCKFLEX_HYPOTHESIS=medium`` runs
 ``ROCKFLEX_HYPOTHESIS_EXAMPLES`` examples (default 500).
 """
 import os
@@ -53,10 +53,14 @@ RECORDS = ["El Centro", "Northridge", "FF01a", "NF05b"]
 PROGRESS = os.environ.get("ROCKFLEX_HYPOTHESIS_PROGRESS")
 
 
-def _progress(test):
+def _progress(test, s, rec):
+    """One line per example: start time, test, and what was drawn (to find slow ones)."""
     if PROGRESS:
+        b = s.building
         with open(PROGRESS, "a") as f:
-            f.write(f"{time.time():.3f} {test}\n")
+            f.write(f"{time.time():.3f} {test} {s.kind} {b.kind} N={b.stories} T1={b.modes.periods[0]:.4g} "
+                    f"zeta={b.damping:.3g} aspect={s.aspect_ratio:.4g} record={rec.time.size}x{rec.dt:.4g}s "
+                    f"peak={np.abs(rec.acceleration).max():.4g}\n")
 
 
 @st.composite
@@ -173,9 +177,9 @@ def _label(s):
 
 @given(data=st.data())
 def test_every_run_is_finite_balanced_and_reproducible(data):
-    _progress("full")
     s = data.draw(systems())
     rec = data.draw(records(s))
+    _progress("full", s, rec)
     _label(s)
     n = s.building.stories
     try:
@@ -217,9 +221,9 @@ def test_every_run_is_finite_balanced_and_reproducible(data):
 
 @given(data=st.data())
 def test_surrogate_runs_are_finite_and_balanced(data):
-    _progress("surrogate")
     s = data.draw(systems())
     rec = data.draw(records(s))
+    _progress("surrogate", s, rec)
     _label(s)
     k = min(s.building.stories, data.draw(st.sampled_from([1, 1, 2, 3])))   # the 2DOF mostly
     try:
