@@ -78,7 +78,8 @@ def main(argv=None):
             t_ours = median_time(lambda: run_hybrid(hs, rec, series=False, energy=False), args.repeats)
             t0 = time.perf_counter()
             ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, base_dict(s), rec.time,
-                                     rec.acceleration, rest_velocity=hs.rest_velocity)
+                                     rec.acceleration, rest_velocity=hs.rest_velocity,
+                                     rest_amplitude=hs.rest_amplitude)
             t_ref = time.perf_counter() - t0
             dth = abs(ours.theta_max - ref["theta_max"]) / ref["theta_max"]
             du = abs(ours.roof_displacement_max - ref["roof_displacement_max"]) / ref["roof_displacement_max"]

@@ -337,8 +337,8 @@ def _hidden_crossing(sol, guards, extremum_times, t_start: float, t_stop: float)
 
 
 def reference_response(mass, stiffness, damping, heights, base: dict, time, acceleration, *,
-                       rest_velocity: float = 0.0, rtol: float = 1e-10, atol: float = 1e-13,
-                       g: float = 9.81) -> dict:
+                       rest_velocity: float = 0.0, rest_amplitude: float = 0.0, rtol: float = 1e-10,
+                       atol: float = 1e-13, g: float = 9.81) -> dict:
     """Response of a building on a rocking foundation or podium to a ground motion.
 
     Parameters
@@ -355,6 +355,8 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
         at ``time[-1]``.
     rest_velocity : podium only: after an impact, ``|theta'| < rest_velocity`` [rad/s]
         brings the podium to rest.  Ignored for the foundation (VVEL always ends at rest).
+    rest_amplitude : podium only: so does a rebound whose height ``theta'^2 / (2|theta''|)``
+        (theta'' pointing back to zero) is below ``rest_amplitude`` [rad].
     rtol, atol : DOP853 tolerances.
     g : gravity [m/s^2].
 
@@ -571,7 +573,10 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
                 phase = -s
                 record(t_now, "impact", s, before, y)
                 flight = _first_step_bound(model, phase, y, ag(t_now), slope)
-                if abs(y[n1]) < rest_velocity or flight < _ZENO_TIME * max(1.0, abs(t_now)):
+                theta_dd = phase * (model.A[phase] @ y + model.b[phase] + model.e[phase] * ag(t_now))[n1]
+                low = theta_dd < 0.0 and y[n1] ** 2 < -2.0 * theta_dd * rest_amplitude
+                if (abs(y[n1]) < rest_velocity or low
+                        or flight < _ZENO_TIME * max(1.0, abs(t_now))):
                     before_rest = y.copy()
                     y[n1] = 0.0
                     phase = 0

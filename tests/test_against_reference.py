@@ -48,7 +48,8 @@ def test_engine_matches_independent_integration(bname, base, record, scale):
     rec = _record(record, scale * (0.7 if base == "podium" else 1.0))
     ours = rf.simulate(s, rec, model="full", series=False)
     ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
-                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity,
+                             rest_amplitude=ours.hybrid.rest_amplitude)
     assert ours.overturned == ref["overturned"]
     assert ours.uplifts > 0
     assert ours.theta_max == pytest.approx(ref["theta_max"], rel=1e-6)
@@ -64,7 +65,8 @@ def test_overturning_matches_independent_integration():
     rec = _record("Northridge", 1.0)
     ours = rf.simulate(s, rec, model="full", series=False)
     ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
-                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity,
+                             rest_amplitude=ours.hybrid.rest_amplitude)
     assert ours.overturned and ref["overturned"]
     assert ours.overturning_time == pytest.approx(ref["overturning_time"], abs=1e-6)
     assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)
@@ -89,7 +91,8 @@ def test_modes_without_participation_are_integrated(base):
     rec = _record("El Centro", 1.0 if base == "foundation" else 0.7)
     ours = rf.simulate(s, rec, model="full")
     ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
-                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity,
+                             rest_amplitude=ours.hybrid.rest_amplitude)
     assert ours.uplifts > 0 and not ours.overturned
     assert ours.theta_max == pytest.approx(ref["theta_max"], rel=1e-6)
     assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)
@@ -130,7 +133,8 @@ def test_ill_conditioned_phase_falls_back_to_expm():
     assert ours.hybrid.dense.tolist() == [True, False]
     assert any("expm fallback" in w for w in ours.warnings)
     ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
-                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity)
+                             rec.acceleration, rest_velocity=ours.hybrid.rest_velocity,
+                             rest_amplitude=ours.hybrid.rest_amplitude)
     assert ours.uplifts > 0
     assert ours.theta_max == pytest.approx(ref["theta_max"], rel=1e-6)
     assert ours.roof_displacement_max == pytest.approx(ref["roof_displacement_max"], rel=1e-6)

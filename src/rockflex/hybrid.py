@@ -29,7 +29,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import InputError
-from .integrator import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
+from .integrator import ZENO_AMPLITUDE, OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1
@@ -39,7 +39,11 @@ ZENO_FRACTION = 1e-6
 """The podium returns to rest after an impact that leaves ``|θ̇|`` below
 ``ZENO_FRACTION · θ_ov · √(−p²)`` (a millionth of the angular velocity scale of a
 rocking excursion to θ_ov). Below it the remaining impacts form a geometric sequence
-(ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov."""
+(ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov. The sequence also ends at
+an impact whose rebound ``θ̇₊²/(2|θ̈₊|)`` would rise less than
+``integrator.ZENO_AMPLITUDE = 1e-12`` θ_ov (``rest_amplitude``): a superstructure can keep
+|θ̇₊| above the velocity threshold while it pushes θ straight back, and such bounces,
+far below the resolution of θ, would otherwise chatter on."""
 
 CONDITION_LIMIT = 1e3
 """Largest condition number of a phase's (balanced) eigenbasis that is used as is; a
@@ -128,6 +132,8 @@ class HybridSystem:
         self.damping_diag = np.diag(self.C).copy()
         self.resisting_moment = float(sysm.resisting_moment)      # M_r [N·m]
         self.overturning_angle = float(sysm.overturning_angle)    # θ_ov [rad]
+        # a podium also comes to rest at an impact whose rebound would rise less than this [rad]
+        self.rest_amplitude = ZENO_AMPLITUDE * self.overturning_angle
         self._eigen = None
         self._kernel = None
         self._steps = {}

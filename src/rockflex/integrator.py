@@ -27,6 +27,10 @@ from numba import njit
 TIME_TOLERANCE = 1e-12
 """Events are located to this many seconds."""
 
+ZENO_AMPLITUDE = 1e-12
+"""A podium's Zeno sequence of impacts ends (rest) at an impact whose rebound would
+rise less than this fraction of θ_ov (the velocity threshold is ``rest_velocity``)."""
+
 TINY = 1e-250
 """Parts of coordinates and coefficients below this are zero (SI units: far below any
 physical quantity, far above the subnormal range that would slow the arithmetic)."""
@@ -723,13 +727,20 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             else:
                 x[nk] = restitution * thd              # Eq 21
                 to_rest = abs(x[nk]) < rest_velocity
+                if not to_rest:
+                    # the sequence also ends when the rebound θ̇₊²/(2|θ̈₊|) is below
+                    # ZENO_AMPLITUDE·θ_ov: the superstructure can hold |θ̇₊| above the
+                    # velocity threshold while pushing θ back at once, and bounces far
+                    # below the resolution of θ would chatter on without end
+                    _to_modal(W[1], x, y)
+                    thdd = -sgn * _dot_re_rate(rows[OUT_THETA_DOT], lam_p, beta_p, gam, Zp, -sgn, y, ue)
+                    to_rest = thdd < 0.0 and x[nk] * x[nk] < -2.0 * thdd * ZENO_AMPLITUDE * theta_ov
                 if to_rest:
                     x[nk] = 0.0
             loss += ke_before - _kinetic(x, Mmat, nk)
             if not to_rest:
                 sgn = -sgn
                 phase, fresh, lifted = 1, True, False
-                _to_modal(W[1], x, y)
                 continue
             if impact_kind == 1:               # the end of a podium's Zeno sequence
                 n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_REST, 0.0, x)
