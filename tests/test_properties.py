@@ -12,18 +12,18 @@ rocking and overturning are all drawn. Every run must
 - balance energy to a relative error below 1e-6;
 - keep |θ| ≤ θ_ov when it did not overturn;
 - give identical results (summary, energy terms, events, series) when run twice;
-- (full model) agree exactly with the surrogate with k = N. A full model that refuses a
-  mode without participation (InputError) must be refused alike by the surrogate with
-  k = N, and the modes below that one are run and checked instead.
+- (full model) agree exactly with the surrogate with k = N — for every system: modes
+  without participation (Γ_n = 0 to round-off) are integrated too (q coordinates).
 
 CI runs the ``ci`` profile (25 examples per test, derandomized; ~10 s). The dedicated
-run — 10,000 examples per test, on one core, with hypothesis' statistics (measured
-result in docs/robustness.md)::
+run — 10,000 examples of each test, one test per core, with hypothesis' statistics
+(measured result in docs/robustness.md)::
 
-    mkdir -p /tmp/prop10k && ROCKFLEX_HYPOTHESIS=long NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 \
-        ROCKFLEX_HYPOTHESIS_PROGRESS=/tmp/prop10k/progress.txt \
-        nohup taskset -c 1 python -m pytest tests/test_properties.py -q -p no:cacheprovider \
-        --hypothesis-show-statistics --hypothesis-seed=20261212 > /tmp/prop10k/run.log 2>&1 &
+    for t in every_run surrogate_runs; do
+      ROCKFLEX_HYPOTHESIS=long NUMBA_NUM_THREADS=1 ROCKFLEX_HYPOTHESIS_PROGRESS=/tmp/prop-$t.txt \
+        python -m pytest tests/test_properties.py -k $t -q -p no:cacheprovider \
+        --hypothesis-show-statistics --hypothesis-seed=20261214 > /tmp/prop-$t.log 2>&1 &
+    done; wait
 
 ``ROCKFLEX_HYPOTHESIS_PROGRESS`` (optional) names a file that gets one line per example
 (start time, test, what was drawn), to follow a long run and find its slow examples. ``ROCKFLEX_HYPOTHESIS=medium`` runs
@@ -34,8 +34,7 @@ import time
 import warnings
 
 import numpy as np
-import pytest
-from hypothesis import HealthCheck, assume, event, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import rockflex as rf
@@ -182,20 +181,8 @@ def test_every_run_is_finite_balanced_and_reproducible(data):
     _progress("full", s, rec)
     _label(s)
     n = s.building.stories
-    try:
-        first = _simulate(s, rec, model="full")
-    except rf.InputError as err:
-        # a mode with no participation (effective mass below EFFECTIVE_MASS_FLOOR) is
-        # refused by name, by the surrogate with k = N as well; the modes below it must run
-        message = str(err)
-        assert message.startswith("modes: mode ")
-        with pytest.raises(rf.InputError) as again:
-            rf.simulate(s, rec, model="surrogate", modes=n)
-        assert str(again.value) == message
-        n = int(message.split()[2]) - 1
-        event("a mode without participation: surrogate with the modes below it")
-        assume(n >= 1)
-        first = _simulate(s, rec, model="surrogate", modes=n)
+    # every system runs, modes without participation (Γ_n = 0) included
+    first = _simulate(s, rec, model="full")
     _check_run(s, rec, first)
 
     # run twice: the same call on the same HybridSystem gives the same numbers, all of them
@@ -226,12 +213,5 @@ def test_surrogate_runs_are_finite_and_balanced(data):
     _progress("surrogate", s, rec)
     _label(s)
     k = min(s.building.stories, data.draw(st.sampled_from([1, 1, 2, 3])))   # the 2DOF mostly
-    try:
-        r = _simulate(s, rec, model="surrogate", modes=k)
-    except rf.InputError as err:
-        assert str(err).startswith("modes: mode ")
-        k = int(str(err).split()[2]) - 1
-        event("a mode without participation: the modes below it")
-        assume(k >= 1)
-        r = _simulate(s, rec, model="surrogate", modes=k)
+    r = _simulate(s, rec, model="surrogate", modes=k)
     _check_run(s, rec, r)
