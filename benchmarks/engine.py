@@ -61,7 +61,6 @@ def main(argv=None):
             print(f"{name:22s} {label:10s} {long.npts / t:10.3g} {r.uplifts:8d} {r.impacts:8d}")
 
     print()
-    n = int(round(args.reference_seconds / el.dt)) + 1
     print(f"against the solve_ivp reference (DOP853, rtol 1e-10, restarted at every sample), "
           f"Northridge and El Centro, first {args.reference_seconds:g} s, full model:")
     print(f"{'system':22s} {'record':12s} {'rockflex [s]':>12s} {'reference [s]':>13s} {'ratio':>8s} "

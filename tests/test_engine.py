@@ -205,7 +205,7 @@ def test_conjugate_representatives_keep_the_state_and_the_outputs(name):
     hs = rf.HybridSystem(rf.load_system(name), 3)
     lam, V, W, _ = hs.eigen()
     arrays = hs.kernel_arrays()
-    lam_r, V_r, W_r, sizes = arrays[0], arrays[1], arrays[2], arrays[9]
+    lam_r, V_r, W_r, sizes = arrays[0], arrays[1], arrays[2], arrays[8]
     assert lam_r.shape[1] < lam.shape[1] and sizes[0] < sizes[1] == lam_r.shape[1]
     rng = np.random.default_rng(7)
     for p in (0, 1):

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import rockflex as rf
-from rockflex.rocking import G
 
 
 def one_story_foundation(T=0.05, aspect=4.0):

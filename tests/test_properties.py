@@ -195,8 +195,6 @@ def test_every_run_is_finite_balanced_and_reproducible(data):
     for name in SERIES:
         assert np.array_equal(getattr(again, name), getattr(first, name)), name
 
-    if first.model != "full":
-        return
     # the surrogate with k = N is the full model (a HybridSystem of its own, no energy)
     sur = _simulate(s, rec, model="surrogate", modes=n, series=False, energy=False)
     assert (sur.theta_max, sur.roof_displacement_max, sur.base_shear_max, sur.overturned,

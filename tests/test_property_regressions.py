@@ -1,5 +1,4 @@
 """Inputs the property-based tests (tests/test_properties.py) found; see docs/robustness.md."""
-import numpy as np
 
 import rockflex as rf
 

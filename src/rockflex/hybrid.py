@@ -243,13 +243,11 @@ class HybridSystem:
             mo = outputs[:, OUT_MO, :]
             mo_rate_row = mo * lam
             mo_rate_beta = np.einsum("pi,pi->p", mo, beta).real
-            mo_rate_gam = np.einsum("pi,pi->p", mo, gam).real
             for p in np.flatnonzero(dense):
                 mo_rate_row[p] = self.outputs[p, OUT_MO] @ self.A[p]
                 mo_rate_beta[p] = self.outputs[p, OUT_MO] @ self.b_ground[p]
-                mo_rate_gam[p] = self.outputs[p, OUT_MO] @ b_rock[p]
             self._kernel = (lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
-                            mo_rate_beta, mo_rate_gam, sizes, Z[REST], Z[ROCK])
+                            mo_rate_beta, sizes, Z[REST], Z[ROCK])
         return self._kernel
 
     def nominal_step(self, h: float, energy: bool = True):

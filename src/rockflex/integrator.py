@@ -224,6 +224,17 @@ def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, Zp, sgn, y0, uc, slope, out_ro
 
 
 @njit(cache=True)
+def _predicted_return(lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground):
+    """``t_r = −2θ̇₀/θ̈₀``, where θ ≈ θ̇₀t + θ̈₀t²/2 of an excursion that leaves θ = 0
+    (``s·θ̇₀ > 0``) and is pulled back (``s·θ̈₀ < 0``) returns to zero; −1 if it is not."""
+    v0 = -_guard_rate(2, out_rows, lam, beta, gam, Zp, sgn, y0, uc, slope, mo_ground)    # s·θ̇₀
+    a0 = _dot_re_rate(out_rows[1], lam, beta, gam, Zp, sgn, y0, uc) * sgn                 # s·θ̈₀
+    if v0 > 0.0 and a0 < 0.0:
+        return -2.0 * v0 / a0
+    return -1.0
+
+
+@njit(cache=True)
 def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground,
                     m_r, theta_ov, work):
     """Earliest upward crossing of guard ``gk`` in (0, τ], or −1.
@@ -244,10 +255,9 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, Zp, sgn, y0, uc, slop
         # which sets the scale of both searches; after an uplift the scale is the step.
         t = tau
         if gk == 2:
-            v0 = -_guard_rate(gk, out_rows, lam, beta, gam, Zp, sgn, y0, uc, slope, mo_ground)   # s·θ̇₀
-            a0 = _dot_re_rate(out_rows[1], lam, beta, gam, Zp, sgn, y0, uc) * sgn                # s·θ̈₀
-            if v0 > 0.0 and a0 < 0.0:
-                t = min(-2.0 * v0 / a0, tau)
+            t_r = _predicted_return(lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground)
+            if t_r > 0.0:
+                t = min(t_r, tau)
         found = False
         for _ in range(60):
             t *= 0.5
@@ -308,11 +318,9 @@ def _bounce_return(tau, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_gro
     ``[t_r/2, min(2t_r, τ)]``. The time returned is within TIME_TOLERANCE past the
     crossing; ``work`` then holds the state at it (the second value is True) or at the
     last Newton iterate."""
-    v0 = -_guard_rate(2, out_rows, lam, beta, gam, Zp, sgn, y0, uc, slope, mo_ground)    # s·θ̇₀
-    a0 = _dot_re_rate(out_rows[1], lam, beta, gam, Zp, sgn, y0, uc) * sgn                 # s·θ̈₀
-    if not (v0 > 0.0 and a0 < 0.0):
+    t_r = _predicted_return(lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground)
+    if t_r < 0.0:
         return -1.0, False
-    t_r = -2.0 * v0 / a0
     lo = 0.5 * t_r
     top = min(2.0 * t_r, tau)
     if t_r >= top:
@@ -478,7 +486,7 @@ def _hermite_may_cross(g0, r0, g1, r1, h):
 
 
 @njit(cache=True)
-def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam, sizes,
+def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, sizes,
         Z_rest, Z_rock, mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat, damp,
         h0, E, C0, C1, CC, EN, A0, A1, AC, GT, GW, store, energy,
         series, series_phase, ev_time, ev_kind, ev_pivot, ev_state, nodes, weights):

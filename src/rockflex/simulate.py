@@ -228,7 +228,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     if warn:
         for msg in notes:
             warnings.warn(msg, NumericalWarning, stacklevel=3)
-    lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam, sizes, Z_rest, Z_rock = hs.kernel_arrays()
+    lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock = hs.kernel_arrays()
     t = np.ascontiguousarray(record.time, dtype=float)
     a = np.ascontiguousarray(record.acceleration, dtype=float)
     if scale != 1.0:
@@ -246,7 +246,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         ev_t, ev_k, ev_p = np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap)
         ev_x = np.zeros((cap if series else 1, n))
         status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end = integrator.run(
-            t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, mo_rate_gam, sizes, Z_rest, Z_rock,
+            t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock,
             hs.mo_ground, hs.resisting_moment, hs.overturning_angle, hs.modes, hs.impact,
             hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
             series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, integrator.GAUSS_NODES, integrator.GAUSS_WEIGHTS)
