@@ -9,7 +9,7 @@
 The system is the 10-story shear building of the paper on a rocking foundation (base of
 one floor mass), surrogate model with one mode (2DOF), T_1 from 0.2 to 4 s, h*_1/B from
 3 to 11, the FEMA P695 far-field records unscaled. Every row runs the whole grid through
-:func:`rockflex.sweep` with chunk files written to a fresh folder (what
+:func:`rockflex.studies.sweep` with chunk files written to a fresh folder (what
 ``rockflex spectrum`` does), and checks that the results are identical to the first
 row's ("identical") (one-time costs — imports, loading the compiled engine — are paid before the
 timing, also on the Dask workers). "engine" is the bare loop over ``run_hybrid`` (one HybridSystem per system
@@ -49,7 +49,7 @@ def thirty_second_records():
 def engine_only(s) -> tuple[float, int]:
     import rockflex as rf
     from rockflex.simulate import run_hybrid
-    from rockflex.sweep import _build_system
+    from rockflex.studies.sweep import _build_system
     n = 0
     t0 = time.perf_counter()
     with warnings.catch_warnings():
@@ -93,7 +93,7 @@ def main(argv=None):
     from rich.table import Table
 
     import rockflex as rf
-    from rockflex import sweep as sw
+    from rockflex.studies import sweep as sw
 
     t0 = time.perf_counter()
     s = sw.spec_from_dict(spec(args.quick, args.model, args.thirty))

@@ -29,7 +29,7 @@ import rich  # noqa: F401
 
 with atheris.instrument_imports(include=["rockflex"]):
     import rockflex as rf
-    from rockflex.systems import system_from_dict
+    from rockflex.io.systems import system_from_dict
 
 TMP = tempfile.mkdtemp(prefix="rockflex-fuzz-")
 AT2_SEED = (b"PEER NGA STRONG MOTION DATABASE RECORD\nIMPERIAL VALLEY 10/15/79, EL CENTRO ARRAY #6, 233\n"

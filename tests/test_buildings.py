@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import rockflex as rf
-from rockflex.buildings import modal_properties
+from rockflex.model.buildings import modal_properties
 
 from conftest import nonuniform_custom
 

@@ -5,7 +5,7 @@ from scipy import signal
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
-from rockflex.rocking import G
+from rockflex.constants import G
 
 from conftest import nonuniform_custom
 

@@ -1,4 +1,4 @@
-"""Overturning fragility (rockflex.fragility): Sa(T) against scipy's exact first-order
+"""Overturning fragility (rockflex.studies.fragility): Sa(T) against scipy's exact first-order
 hold, the bisection on the scale factor, the lognormal fit on synthetic data (with and
 without censoring), and the fragility of a system over a few records end to end."""
 from __future__ import annotations
@@ -9,7 +9,7 @@ import scipy.signal
 import xarray as xr
 
 import rockflex as rf
-from rockflex import fragility as fr
+from rockflex.studies import fragility as fr
 
 
 def _record(seed=0, n=1500, dt=0.01):
@@ -130,7 +130,7 @@ def test_fragility_over_a_sweep(tmp_path):
     """A spec with a ``fragility`` table: one search per system point and record, a fit
     per system point, resumable like the spectrum."""
     import json
-    from rockflex.sweep import spectrum_command
+    from rockflex.studies.sweep import spectrum_command
     for i in range(3):
         r = _record(10 + i, n=1000)
         np.savetxt(tmp_path / f"r{i}.txt", np.column_stack([r.time, r.acceleration]))

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 import rockflex as rf
-from rockflex.systems import system_from_dict
+from rockflex.io.systems import system_from_dict
 
 DATA = Path(__file__).parent / "data" / "fuzz"
 

@@ -1,4 +1,4 @@
-"""Tests for rockflex.records: file reading, validation, FEMA P695 suites, pulses."""
+"""Tests for rockflex.io.records: file reading, validation, FEMA P695 suites, pulses."""
 from __future__ import annotations
 
 import math
@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from rockflex.errors import InputError
-from rockflex.records import (G, Record, cycloidal_pulse, get_record, list_records, load,
+from rockflex.constants import G
+from rockflex.io.records import (Record, cycloidal_pulse, get_record, list_records, load,
                               read_record, ricker, sine_pulse, suite_records)
 
 ACC_G = np.array([0.0, 1.25e-3, -2.5e-3, 0.1234567, -0.4258996, 3.0e-2, 0.0, -1.0e-4,

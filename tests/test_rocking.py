@@ -4,7 +4,7 @@ import pytest
 import scipy.linalg
 
 import rockflex as rf
-from rockflex.rocking import G
+from rockflex.constants import G
 
 from conftest import nonuniform_custom
 

@@ -1,4 +1,4 @@
-"""Sweeps (rockflex.sweep): specifications, labeled results, chunked execution that is
+"""Sweeps (rockflex.studies.sweep): specifications, labeled results, chunked execution that is
 bit-for-bit the same serially, on local processes and on a Dask cluster, and resuming an
 interrupted sweep (a killed subprocess, and an injected failure)."""
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 import xarray as xr
 
 import rockflex as rf
-from rockflex import sweep as sw
+from rockflex.studies import sweep as sw
 
 SYSTEM = {"building": {"kind": "shear", "stories": 10, "story_mass": 1e5}, "base": {"kind": "foundation"}}
 
@@ -109,7 +109,7 @@ def test_resume_after_kill(serial, folder, tmp_path):
     spec["sweep"]["damping"] = [0.02, 0.035, 0.05, 0.065]          # 96 chunks of one analysis
     (tmp_path / "spec.json").write_text(json.dumps(spec))
     out = tmp_path / "out"
-    code = ("from rockflex.sweep import run_sweep\n"
+    code = ("from rockflex.studies.sweep import run_sweep\n"
             f"run_sweep({str(tmp_path / 'spec.json')!r}, out={str(out)!r}, workers=1)\n")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     chunks = out / "chunks"

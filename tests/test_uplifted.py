@@ -4,7 +4,7 @@ import pytest
 import scipy.linalg
 
 import rockflex as rf
-from rockflex.frequency_study import frequency_ratios
+from rockflex.studies.frequency_study import frequency_ratios
 
 from conftest import nonuniform_custom
 

@@ -5,19 +5,20 @@ Conventions: SI units (m, s, kg, N, rad); records in g by default on input, m/sÂ
 ``Î¸ > 0`` is rotation about the right pivot; ``u_s`` are floor displacements relative
 to the base (foundation) or cap beam (podium).
 """
-from .buildings import Building, ModalProperties, modal_properties, uniform_building
+from .model.buildings import Building, ModalProperties, modal_properties, uniform_building
 from .errors import InputError
-from .hybrid import HybridSystem, hybrid_system
-from .records import (Record, cycloidal_pulse, get_record, list_records, load as load_record,
+from .model.hybrid import HybridSystem, hybrid_system
+from .io.records import (Record, cycloidal_pulse, get_record, list_records, load as load_record,
                       read_record, ricker, sine_pulse, suite_records)
-from .rocking import G, Foundation, Podium, RockingSystem
+from .constants import G
+from .model.rocking import Foundation, Podium, RockingSystem
 from .simulate import NumericalWarning, Response, simulate
-from .systems import PRESETS, load_system, preset, system_from_dict, system_to_dict
-from .uplifted import UpliftedModes, uplifted_modes
-from .sweep import load_spec, run_sweep, summarize
-from .fragility import fit_lognormal, pseudo_acceleration
+from .io.systems import PRESETS, load_system, preset, system_from_dict, system_to_dict
+from .model.uplifted import UpliftedModes, uplifted_modes
+from .studies.sweep import load_spec, run_sweep, summarize
+from .studies.fragility import fit_lognormal, pseudo_acceleration
 
-__version__ = "0.1.0"
+from .version import __version__
 
 __all__ = [
     "Building", "ModalProperties", "modal_properties", "uniform_building", "InputError",

@@ -29,7 +29,7 @@ def _console():
 
 
 def _system(spec: str):
-    from .systems import PRESETS, load_system
+    from .io.systems import PRESETS, load_system
     if spec not in PRESETS and not Path(spec).exists():
         raise InputError("system", f"no such file or preset: {spec} (presets: {', '.join(PRESETS)})")
     return load_system(spec)
@@ -39,8 +39,8 @@ def _system(spec: str):
 def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
           json_: bool = typer.Option(False, "--json", help="print JSON instead of a table")):
     """Fixed-base and uplifted vibration properties of a rocking system."""
-    from .output import dumps, modes_summary
-    from .uplifted import uplifted_modes
+    from .io.output import dumps, modes_summary
+    from .model.uplifted import uplifted_modes
 
     s = _system(system)
     up = uplifted_modes(s)
@@ -83,8 +83,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
              out: Optional[Path] = typer.Option(None, "--out", help="time series file: .csv, .npz or .nc"),
              plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg")):
     """Time-history response of a rocking system to a ground motion."""
-    from . import records as rec
-    from .output import check_plot_path, check_series_path, dumps, plot_response, write_series
+    from .io import records as rec
+    from .io.output import check_plot_path, check_series_path, dumps, plot_response, write_series
     from .simulate import simulate as run
 
     s = _system(system)
@@ -125,8 +125,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
 def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-field (default both)"),
             json_: bool = typer.Option(False, "--json", help="print JSON")):
     """The installed ground-motion suites (FEMA P695 far-field and near-field)."""
-    from .output import dumps
-    from .records import list_records
+    from .io.output import dumps
+    from .io.records import list_records
 
     rows = list_records(suite)
     if json_:
@@ -150,8 +150,8 @@ def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json o
              workers: Optional[int] = typer.Option(None, "--workers", help="local worker processes (default: all cores)"),
              json_: bool = typer.Option(False, "--json", help="print JSON")):
     """Response spectra (and overturning fragility) over a grid of systems and records."""
-    from .output import dumps
-    from .sweep import spectrum_command
+    from .io.output import dumps
+    from .studies.sweep import spectrum_command
     doc = spectrum_command(spec, out, scheduler=scheduler, workers=workers, progress=not json_)
     if json_:
         print(dumps(doc))

@@ -13,11 +13,11 @@ from functools import cached_property
 
 import numpy as np
 
-from . import integrator
+from .engine import kernel as integrator
 from .errors import InputError
-from .hybrid import ROCK, HybridSystem
-from .records import Record
-from .rocking import RockingSystem
+from .model.hybrid import ROCK, HybridSystem
+from .model.ground_motion import Record
+from .model.rocking import RockingSystem
 
 MODELS = ("full", "surrogate")
 

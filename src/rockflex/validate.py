@@ -6,10 +6,12 @@ import numpy as np
 
 from .errors import InputError
 
+__all__ = ["number", "positive", "non_negative", "integer", "vector", "entry", "matrix"]
+
 
 # ----------------------------------------------------------------------------------
 
-def _number(field: str, value, where: str = "") -> float:
+def number(field: str, value, where: str = "") -> float:
     """A finite real number; JSON strings and booleans are not numbers. ``where`` names
     an entry of a list or matrix in the message."""
     what = f"entry [{where}] " if where else ""
@@ -24,26 +26,33 @@ def _number(field: str, value, where: str = "") -> float:
     return x
 
 
-def _positive(field: str, value) -> float:
-    x = _number(field, value)
+def positive(field: str, value) -> float:
+    x = number(field, value)
     if x <= 0.0:
         raise InputError(field, f"must be positive, got {value!r}")
     return x
 
 
-def _integer(field: str, value) -> int:
-    x = _number(field, value)
+def non_negative(field: str, value) -> float:
+    x = number(field, value)
+    if x < 0:
+        raise InputError(field, f"must be >= 0, got {x:g}")
+    return x
+
+
+def integer(field: str, value) -> int:
+    x = number(field, value)
     if x != int(x):
         raise InputError(field, f"must be a whole number, got {value!r}")
     return int(x)
 
 
-def _vector(field: str, value) -> np.ndarray:
+def vector(field: str, value) -> np.ndarray:
     """A flat list of finite numbers (a numpy array is welcome)."""
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         v = value.astype(float).reshape(-1) if value.ndim <= 1 else None
     elif isinstance(value, (list, tuple)):
-        v = np.array([_entry(field, x, i) for i, x in enumerate(value)], dtype=float)
+        v = np.array([entry(field, x, i) for i, x in enumerate(value)], dtype=float)
     else:
         raise InputError(field, f"must be a list of numbers, got {value!r}")
     if v is None:
@@ -53,17 +62,17 @@ def _vector(field: str, value) -> np.ndarray:
     return v
 
 
-def _entry(field: str, value, *index) -> float:
-    return _number(field, value, "][".join(str(i) for i in index))
+def entry(field: str, value, *index) -> float:
+    return number(field, value, "][".join(str(i) for i in index))
 
 
-def _matrix(field: str, value) -> np.ndarray:
+def matrix(field: str, value) -> np.ndarray:
     """A 2-D array of finite numbers from nested lists (or a numpy array)."""
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         return value.astype(float)
     if not isinstance(value, (list, tuple)) or not all(isinstance(r, (list, tuple, np.ndarray)) for r in value):
         raise InputError(field, "must be an N×N matrix (a list of rows of numbers)")
-    rows = [[_entry(field, x, i, j) for j, x in enumerate(r)] for i, r in enumerate(value)]
+    rows = [[entry(field, x, i, j) for j, x in enumerate(r)] for i, r in enumerate(value)]
     if len({len(r) for r in rows}) > 1:
         raise InputError(field, "rows must all have the same length")
     return np.array(rows, dtype=float)

@@ -56,7 +56,7 @@ def _strip(doc):
 
 
 def systems() -> list[str]:
-    from rockflex.systems import PRESETS
+    from rockflex.io.systems import PRESETS
     examples = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").iterdir()
                       if p.suffix in (".json", ".toml") and p.stem != "spectrum")
     return list(PRESETS) + examples

@@ -58,7 +58,7 @@ def run_paper(out_dir, *, quick: bool = False, el_centro=None, northridge=None, 
     el_centro, northridge : record files or names replacing the defaults
     suites : run the FEMA P695 study beyond the paper (quick: a few records of each set)
     """
-    from .. import records as rec
+    from ..io import records as rec
 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..frequency_study import frequency_ratios
+from ..studies.frequency_study import frequency_ratios
 
 KINDS = ("shear", "flexural")
 KIND_LABEL = {"shear": "shear building (ρ = ∞)", "flexural": "flexural building (ρ = 0)"}

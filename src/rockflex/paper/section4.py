@@ -31,11 +31,13 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from ..records import Record
-from ..rocking import G, Foundation
+from ..io.records import Record
+from ..constants import G
+from ..model.rocking import Foundation
+from ..model.first_order_hold import augmented_exponential
 from ..simulate import simulate
-from ..systems import load_system
-from ..uplifted import secular_roots, secular_weights, uplifted_modes
+from ..io.systems import load_system
+from ..model.uplifted import secular_roots, secular_weights, uplifted_modes
 
 PRESETS = {"foundation": "section4-foundation", "podium": "section4-podium"}
 BASES = ("foundation", "podium")
@@ -105,13 +107,7 @@ def _foh_states(A, b, t, u) -> np.ndarray:
         h = t[i] - t[i - 1]
         key = round(h, 12)
         if key not in cache:
-            # augmented exponential: [[A, b, 0], [0, 0, 1/h], [0, 0, 0]]
-            M = np.zeros((n + 2, n + 2))
-            M[:n, :n] = A * h
-            M[:n, n] = b * h
-            M[n, n + 1] = 1.0
-            E = scipy.linalg.expm(M)
-            cache[key] = (E[:n, :n], E[:n, n], E[:n, n + 1])
+            cache[key] = augmented_exponential(A, b, h)
         Ad, g0, g1 = cache[key]
         # u(τ) = u0 + (u1 − u0) τ/h  →  x1 = Ad x0 + g0 u0 + g1 (u1 − u0)
         x[i] = Ad @ x[i - 1] + g0 * u[i - 1] + g1 * (u[i] - u[i - 1])

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..records import Record
+from ..io.records import Record
 
 SEED = 20260511
 """Seed of the random buildings (printed in the report)."""
@@ -43,7 +43,7 @@ def random_buildings(n: int, seed: int = SEED) -> dict[str, np.ndarray]:
 
 
 def _systems(params: dict[str, np.ndarray]):
-    from ..systems import system_from_dict
+    from ..io.systems import system_from_dict
     out = {b: [] for b in BASES}
     for N, ar, T in zip(params["stories"], params["aspect_ratio"], params["period"]):
         building = {"kind": "shear", "stories": int(N), "period": float(T), "story_height": STORY_HEIGHT,
@@ -60,7 +60,7 @@ _WORKER: dict = {}
 
 
 def _init_worker(params):
-    from ..hybrid import HybridSystem
+    from ..model.hybrid import HybridSystem
     systems = _systems(params)
     _WORKER["hybrid"] = {b: [(HybridSystem(s, s.building.stories), HybridSystem(s, 1)) for s in systems[b]]
                          for b in BASES}

@@ -97,13 +97,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .systems import check_keys
-from .hybrid import HybridSystem
-from .records import (G, Record, cycloidal_pulse, get_record, read_record, ricker, sine_pulse,
+from ..errors import InputError
+from ..io.systems import check_keys
+from ..model.hybrid import HybridSystem
+from ..constants import G
+from ..io.records import (Record, cycloidal_pulse, get_record, read_record, ricker, sine_pulse,
                       suite_records)
-from .simulate import run_hybrid
-from .systems import PRESETS, preset, read_system_dict, system_from_dict
+from ..simulate import run_hybrid
+from ..io.systems import PRESETS, preset, read_system_dict, system_from_dict
 
 __all__ = ["SweepSpec", "load_spec", "spec_from_dict", "run_sweep", "summarize", "plot_spectra",
            "spectrum_command", "SYSTEM_AXES", "RESPONSE_VARIABLES"]
@@ -222,7 +223,7 @@ class SweepSpec:
 def load_spec(path) -> SweepSpec:
     """Read and validate a sweep specification file (``.json`` or ``.toml``); relative
     paths inside it are relative to the file."""
-    from .systems import read_document
+    from ..io.systems import read_document
     path = Path(path)
     data = read_document(path, "spec")
     return spec_from_dict(data, base_dir=path.parent)
@@ -661,7 +662,7 @@ def _build_system(spec_or_plan, idx):
 
 
 def _version() -> str:
-    from . import __version__
+    from ..version import __version__
     return __version__
 
 
@@ -831,7 +832,7 @@ def _chunk_path(folder: Path, cid: int) -> Path:
 
 def _write_chunk(folder: Path, plan: _Plan, cid: int, data: dict):
     import xarray as xr
-    from .output import atomic_path
+    from ..io.output import atomic_path
     start, stop = plan.chunk_range(cid)
     ds = xr.Dataset({k: ("index", v) for k, v in data.items()},
                     coords={"index": np.arange(start, stop)},
@@ -1186,7 +1187,7 @@ def plot_spectra(summary, path, *, x=None, dimensionless=False, select=None, tit
     the record)."""
     import matplotlib
     from matplotlib.figure import Figure
-    from .output import atomic_path, check_plot_path
+    from ..io.output import atomic_path, check_plot_path
 
     path = check_plot_path(path)
     s = summary
@@ -1284,7 +1285,7 @@ def write_spectra_figures(summary, out_dir, ds=None) -> list[Path]:
 
 # =========================================================================== the command
 def _write_netcdf(ds, path: Path):
-    from .output import atomic_path
+    from ..io.output import atomic_path
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp)
 

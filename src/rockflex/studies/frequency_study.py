@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .buildings import uniform_building
-from .rocking import Foundation, Podium
-from .uplifted import secular_roots, secular_weights
+from ..model.buildings import uniform_building
+from ..model.rocking import Foundation, Podium
+from ..model.uplifted import secular_roots, secular_weights
 
 FOUNDATION_ASPECT_RATIOS = np.linspace(2.5, 20.0, 36)
 """h*_1/B of Fig 3."""

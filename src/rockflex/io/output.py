@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .simulate import Response
-from .uplifted import UpliftedModes
+from ..errors import InputError
+from ..simulate import Response
+from ..model.uplifted import UpliftedModes
 
 SERIES_FORMATS = (".csv", ".npz", ".nc")
 

@@ -44,17 +44,17 @@ import numpy as np
 import scipy.linalg
 from numba import njit
 
-from .errors import InputError
-from .hybrid import HybridSystem
-from .records import G, Record
-from .simulate import run_hybrid
+from ..errors import InputError
+from ..model.hybrid import HybridSystem
+from ..constants import G
+from ..io.records import Record
+from ..model.sdof import SA_DAMPING, pseudo_acceleration
+from ..simulate import run_hybrid
 
 __all__ = ["SA_DAMPING", "pseudo_acceleration", "CollapseSearch", "collapse_scale", "LognormalFit",
            "fit_lognormal", "fragility", "fragility_sweep", "fragility_table", "plot_fragility",
            "plot_fragility_medians", "write_fragility_outputs"]
 
-SA_DAMPING = 0.05
-"""Damping ratio of the elastic spectral acceleration used as intensity measure."""
 
 LADDER = 2.0
 RTOL = 1e-3
@@ -64,103 +64,6 @@ MIN_FRACTION = 1e-4
 
 
 # =========================================================================== Sa(T)
-@functools.lru_cache(maxsize=4096)
-def _foh(omega: float, zeta: float, h: float):
-    """Exact one-step matrices of the SDOF for ü_g linear over a step h:
-    x_{k+1} = Φ x_k + Γ0 a_k + Γ1 a_{k+1}, x = [u, u̇].
-
-    In the eigenbasis of A (λ = ω(−ζ ± i√(1−ζ²))): Φ = V e^{Λh} V⁻¹,
-    Γ_a = h V φ₁(Λh) V⁻¹ b, Γ_b = h V φ₂(Λh) V⁻¹ b, Γ0 = Γ_a − Γ_b, Γ1 = Γ_b (the
-    augmented-matrix exponential of ``scipy.signal.lsim``, in closed form; near critical
-    damping, where the eigenbasis degenerates, the matrix exponential itself)."""
-    if zeta > 0.99:
-        return _foh_expm(omega, zeta, h)
-    from .integrator import phi12
-    wd = omega * math.sqrt(1.0 - zeta * zeta)
-    lam = np.array([complex(-zeta * omega, wd), complex(-zeta * omega, -wd)])
-    V = np.array([[1.0, 1.0], lam])
-    Vi = np.array([[lam[1], -1.0], [-lam[0], 1.0]]) / (lam[1] - lam[0])
-    zh = lam * h
-    p1, p2 = phi12(zh)
-    vb = Vi @ np.array([0.0, -1.0])
-    Phi = ((V * np.exp(zh)) @ Vi).real
-    ga = (h * (V * p1) @ vb).real
-    gb = (h * (V * p2) @ vb).real
-    return Phi, ga - gb, gb
-
-
-def _foh_expm(omega: float, zeta: float, h: float):
-    A = np.array([[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]])
-    M = np.zeros((4, 4))
-    M[:2, :2] = A * h
-    M[:2, 2] = np.array([0.0, -1.0]) * h
-    M[2, 3] = 1.0
-    E = scipy.linalg.expm(M)
-    return E[:2, :2], E[:2, 2] - E[:2, 3], E[:2, 3]
-
-
-@njit(cache=True)
-def _peak_displacement(acc, which, Phi, G0, G1):
-    d = 0.0
-    v = 0.0
-    peak = 0.0
-    for k in range(acc.size - 1):
-        i = which[k]
-        a0 = acc[k]
-        a1 = acc[k + 1]
-        dn = Phi[i, 0, 0] * d + Phi[i, 0, 1] * v + G0[i, 0] * a0 + G1[i, 0] * a1
-        vn = Phi[i, 1, 0] * d + Phi[i, 1, 1] * v + G0[i, 1] * a0 + G1[i, 1] * a1
-        d = dn
-        v = vn
-        if abs(d) > peak:
-            peak = abs(d)
-    return peak
-
-
-def pseudo_acceleration(record: Record, periods, damping: float = SA_DAMPING) -> np.ndarray:
-    """Elastic pseudo-acceleration spectrum ``Sa(T) = (2π/T)² max_k |u(t_k)|`` [m/s²].
-
-    Parameters
-    ----------
-    record : ground motion (time [s], acceleration [m/s²]), linear between samples; the
-        SDOF starts at rest at the first sample (uneven steps are allowed)
-    periods : float or array of periods T [s] (> 0)
-    damping : ζ (default 0.05)
-
-    Returns
-    -------
-    ndarray shaped like ``periods`` [m/s²]
-    """
-    if not isinstance(record, Record):
-        raise InputError("record", "must be a rockflex Record")
-    T = np.asarray(periods, dtype=float)
-    if np.any(~np.isfinite(T)) or np.any(T <= 0):
-        raise InputError("periods", "must be positive and finite")
-    if not 0.0 <= damping < 1.0:
-        raise InputError("damping", f"must be in [0, 1), got {damping!r}")
-    t = np.asarray(record.time, dtype=float)
-    acc = np.ascontiguousarray(record.acceleration, dtype=float)
-    steps = np.diff(t)
-    h0 = float(np.median(steps))
-    uniform = np.abs(steps - h0) <= 1e-9 * h0
-    if uniform.all():
-        hs = np.array([h0])
-        which = np.zeros(steps.size, dtype=np.int64)
-    else:
-        hs, which = np.unique(steps, return_inverse=True)
-        which = which.astype(np.int64)
-    out = np.empty(T.size)
-    for j, period in enumerate(T.ravel()):
-        w = 2.0 * math.pi / period
-        Phi = np.empty((hs.size, 2, 2))
-        G0 = np.empty((hs.size, 2))
-        G1 = np.empty((hs.size, 2))
-        for i, h in enumerate(hs):
-            Phi[i], G0[i], G1[i] = _foh(w, damping, float(h))
-        out[j] = w * w * _peak_displacement(acc, which, Phi, G0, G1)
-    return out.reshape(T.shape)
-
-
 # =========================================================================== collapse
 @dataclass(frozen=True)
 class CollapseSearch:
@@ -198,7 +101,7 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
     if isinstance(system, HybridSystem):
         hs = system
     else:
-        from .simulate import _model_modes
+        from ..simulate import _model_modes
         hs = HybridSystem(system, _model_modes(system, model, modes))
     if not ladder > 1.0:
         raise InputError("ladder", f"must be > 1, got {ladder!r}")
@@ -324,8 +227,8 @@ def fit_lognormal(im, censored=None, method: str = "mle") -> LognormalFit:
 
 # =========================================================================== drivers
 def _system_dict(system) -> dict | str:
-    from .rocking import RockingSystem
-    from .systems import system_to_dict
+    from ..model.rocking import RockingSystem
+    from ..io.systems import system_to_dict
     if isinstance(system, RockingSystem):
         return system_to_dict(system)
     if isinstance(system, (dict, str)):
@@ -460,7 +363,7 @@ def _py(v):
 
 
 def _write_csv(path: Path, rows: list[dict]):
-    from .output import atomic_path
+    from ..io.output import atomic_path
     with atomic_path(path) as tmp:
         with open(tmp, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -474,7 +377,7 @@ def plot_fragility(ds, path, select=None):
     (one dot per record; censored records count in the denominator only) and the fitted
     lognormal curves, at one system point (``select``: {dim: value}; default the first)."""
     from matplotlib.figure import Figure
-    from .output import atomic_path, check_plot_path
+    from ..io.output import atomic_path, check_plot_path
 
     path = check_plot_path(path)
     sys_dims = list(ds["median_pga"].dims)
@@ -515,7 +418,7 @@ def plot_fragility_medians(ds, path, select=None):
     ratio (a sweep with a ``period`` axis)."""
     import matplotlib
     from matplotlib.figure import Figure
-    from .output import atomic_path, check_plot_path
+    from ..io.output import atomic_path, check_plot_path
 
     path = check_plot_path(path)
     if "period" not in ds.dims:
@@ -557,7 +460,7 @@ def write_fragility_outputs(ds, out_dir, figures: bool = True) -> list[Path]:
     ``fragility-records.csv`` (one row per system point and record) and the figures
     ``fragility.png`` (the first system point) and, with a period axis,
     ``fragility-medians.png``."""
-    from .output import atomic_path
+    from ..io.output import atomic_path
     out = Path(out_dir)
     files = [out / "fragility.nc", out / "fragility.csv", out / "fragility-records.csv"]
     with atomic_path(files[0]) as tmp:

@@ -24,16 +24,14 @@ import math
 import numpy as np
 from numba import njit
 
+from ..model.first_order_hold import TINY, propagation_coefficients
+
 TIME_TOLERANCE = 1e-12
 """Events are located to this many seconds."""
 
 ZENO_AMPLITUDE = 1e-12
 """A podium's Zeno sequence of impacts ends (rest) at an impact whose rebound would
 rise less than this fraction of θ_ov (the velocity threshold is ``rest_velocity``)."""
-
-TINY = 1e-250
-"""Parts of coordinates and coefficients below this are zero (SI units: far below any
-physical quantity, far above the subnormal range that would slow the arithmetic)."""
 
 GAUSS_NODES = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
 GAUSS_WEIGHTS = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
@@ -787,47 +785,6 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
 
 
 # ---- coefficients of the nominal step (numpy, once per run) ----------------------------
-
-def phi12(z):
-    """Vectorized φ₁(z), φ₂(z) (series near 0)."""
-    z = np.asarray(z, dtype=complex)
-    p1 = np.empty_like(z)
-    p2 = np.empty_like(z)
-    small = np.abs(z) < 1.0
-    zs = z[small]
-    term = np.ones_like(zs)
-    a1 = np.zeros_like(zs)
-    a2 = np.zeros_like(zs)
-    for m in range(20):
-        a1 += term / (m + 1.0)
-        a2 += term / ((m + 1.0) * (m + 2.0))
-        term = term * zs / (m + 1.0)
-    p1[small], p2[small] = a1, a2
-    zl = z[~small]
-    ez = np.exp(zl)
-    p1[~small] = (ez - 1.0) / zl
-    p2[~small] = (ez - 1.0 - zl) / (zl * zl)
-    return p1, p2
-
-
-def propagation_coefficients(lam, beta, gam, times, h):
-    """For each time t in ``times`` within a step of length h, the coefficients of
-    ``y(t) = E y_0 + A0 u_0 + A1 u_1 + s AC`` (``u_0, u_1`` the ground acceleration at
-    the step's ends). Shapes (len(times), n)."""
-    t = np.asarray(times, float)[:, None]
-    z = lam[None, :] * t
-    p1, p2 = phi12(z)
-    E = np.exp(z)
-    A1 = beta * t * t * p2 / h
-    A0 = beta * t * p1 - A1
-    AC = gam * t * p1
-    return tuple(_flush(c) for c in (E, A0, A1, AC))
-
-
-def _flush(c):
-    """Zero the parts below TINY (subnormal arithmetic is ~100× slower, and they weigh nothing)."""
-    return np.where(np.abs(c.real) < TINY, 0.0, c.real) + 1j * np.where(np.abs(c.imag) < TINY, 0.0, c.imag)
-
 
 def nominal_step(lam, beta, gam, h, energy=True):
     """``E, C0, C1, CC`` (2, n) for one step of length h in each phase, and the energy

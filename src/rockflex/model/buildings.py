@@ -20,8 +20,8 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
-from .errors import InputError
-from .validate import _integer, _matrix, _number, _positive, _vector  # noqa: F401 (re-exported)
+from ..errors import InputError
+from .. import validate
 
 
 @dataclass(frozen=True)
@@ -131,18 +131,18 @@ class Building:
     kind: str = "custom"
 
     def __post_init__(self):
-        m = _vector("building.mass", self.mass)
+        m = validate.vector("building.mass", self.mass)
         n = m.size
         if n < 1:
             raise InputError("building.stories", "a building needs at least one story")
         if np.any(m <= 0.0):
             raise InputError("building.mass", "floor masses must be positive")
-        h = _vector("building.heights", self.heights)
+        h = validate.vector("building.heights", self.heights)
         if h.size != n:
             raise InputError("building.heights", f"expected {n} heights (one per floor), got {h.size}")
         if h[0] <= 0.0 or np.any(np.diff(h) <= 0.0):
             raise InputError("building.heights", "heights must be positive and strictly increasing")
-        k = _matrix("building.stiffness", self.stiffness)
+        k = validate.matrix("building.stiffness", self.stiffness)
         if k.shape != (n, n):
             raise InputError("building.stiffness", f"must be {n}×{n} (one row per floor), got shape {k.shape}")
         if not np.all(np.isfinite(k)):
@@ -154,7 +154,7 @@ class Building:
             np.linalg.cholesky(k)
         except np.linalg.LinAlgError:
             raise InputError("building.stiffness", "must be positive definite") from None
-        z = _number("building.damping", self.damping)
+        z = validate.number("building.damping", self.damping)
         if not 0.0 <= z < 1.0:
             raise InputError("building.damping", f"damping ratio must be in [0, 1), got {z}")
         object.__setattr__(self, "mass", m)
@@ -185,7 +185,7 @@ class Building:
 
     def with_period(self, period: float) -> "Building":
         """The same building with its stiffness scaled so that ``T_1 = period`` [s]."""
-        period = _number("building.period", period)
+        period = validate.number("building.period", period)
         if period <= 0.0:
             raise InputError("building.period", f"must be positive, got {period}")
         scale = (self.modes.periods[0] / period) ** 2
@@ -254,13 +254,13 @@ def uniform_building(kind: str, stories: int, period: float, *, story_height: fl
     period : fundamental period T_1 [s]
     story_height : [m];  story_mass : floor mass [kg];  damping : ζ
     """
-    stories = _integer("building.stories", stories)
+    stories = validate.integer("building.stories", stories)
     if stories < 1:
         raise InputError("building.stories", f"a building needs at least one story, got {stories}")
     if stories > MAX_STORIES:
         raise InputError("building.stories", f"at most {MAX_STORIES} stories, got {stories}")
-    story_height = _positive("building.story_height", story_height)
-    story_mass = _positive("building.story_mass", story_mass)
+    story_height = validate.positive("building.story_height", story_height)
+    story_mass = validate.positive("building.story_mass", story_mass)
     if kind == "shear":
         k = shear_stiffness(stories)
     elif kind == "flexural":
@@ -268,7 +268,7 @@ def uniform_building(kind: str, stories: int, period: float, *, story_height: fl
     elif kind == "frame":
         if beam_column_ratio is None:
             raise InputError("building.beam_column_ratio", "a frame building needs beam_column_ratio (0 < ρ < ∞)")
-        rho = _positive("building.beam_column_ratio", beam_column_ratio)
+        rho = validate.positive("building.beam_column_ratio", beam_column_ratio)
         if not np.isfinite(rho):
             raise InputError("building.beam_column_ratio", "must be finite (use kind 'shear' for ρ = ∞)")
         k = frame_stiffness(stories, story_height, rho)

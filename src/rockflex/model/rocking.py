@@ -23,11 +23,11 @@ from functools import cached_property
 
 import numpy as np
 
-from .buildings import Building, _number
-from .errors import InputError
+from .buildings import Building
+from .. import validate
+from ..constants import G
+from ..errors import InputError
 
-G = 9.81
-"""Acceleration of gravity [m/s²]."""
 
 
 class RockingSystem:
@@ -163,10 +163,10 @@ class Foundation(RockingSystem):
     impact = "vvel"
 
     def __post_init__(self):
-        B = _number("base.half_width", self.half_width)
+        B = validate.number("base.half_width", self.half_width)
         if B <= 0.0:
             raise InputError("base.half_width", f"must be positive, got {self.half_width!r}")
-        mb = _number("base.mass", self.mass)
+        mb = validate.number("base.mass", self.mass)
         if mb < 0.0:
             raise InputError("base.mass", f"must not be negative, got {self.mass!r}")
         object.__setattr__(self, "half_width", B)
@@ -243,18 +243,18 @@ class Podium(RockingSystem):
     impact = "restitution"
 
     def __post_init__(self):
-        nc = _number("base.columns", self.columns)
+        nc = validate.number("base.columns", self.columns)
         if nc != int(nc):
             raise InputError("base.columns", f"must be a whole number, got {self.columns!r}")
         if nc < 1:
             raise InputError("base.columns", f"a podium needs at least one column, got {self.columns!r}")
         for field in ("column_half_height", "column_half_width"):
-            v = _number(f"base.{field}", getattr(self, field))
+            v = validate.number(f"base.{field}", getattr(self, field))
             if v <= 0.0:
                 raise InputError(f"base.{field}", f"must be positive, got {getattr(self, field)!r}")
             object.__setattr__(self, field, v)
         for field in ("column_mass", "cap_mass"):
-            v = _number(f"base.{field}", getattr(self, field))
+            v = validate.number(f"base.{field}", getattr(self, field))
             if v < 0.0:
                 raise InputError(f"base.{field}", f"must not be negative, got {getattr(self, field)!r}")
             object.__setattr__(self, field, v)

@@ -28,8 +28,8 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
-from .errors import InputError
-from .integrator import ZENO_AMPLITUDE, OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
+from ..errors import InputError
+from ..engine.kernel import ZENO_AMPLITUDE, OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1

@@ -33,9 +33,10 @@ import json
 import tomllib
 from pathlib import Path
 
-from .buildings import Building, _integer, _number, _positive, uniform_building
-from .errors import InputError
-from .rocking import Foundation, Podium, RockingSystem
+from ..model.buildings import Building, uniform_building
+from .. import validate
+from ..errors import InputError
+from ..model.rocking import Foundation, Podium, RockingSystem
 
 _UNIFORM_KEYS = {"kind", "stories", "period", "story_height", "story_mass", "damping", "beam_column_ratio"}
 _CUSTOM_KEYS = {"kind", "mass", "stiffness", "heights", "period", "damping"}
@@ -120,7 +121,7 @@ def building_from_dict(data: dict) -> Building:
 
 
 def _period(value) -> float:
-    return _positive("building.period", value)
+    return validate.positive("building.period", value)
 
 
 def base_from_dict(data: dict, building: Building) -> RockingSystem:
@@ -132,26 +133,26 @@ def base_from_dict(data: dict, building: Building) -> RockingSystem:
         check_keys(data, _FOUNDATION_KEYS, "base")
         B = _one_of(data, "half_width", "aspect_ratio", "base")
         if "aspect_ratio" in data:
-            B = float(building.modes.effective_height[0]) / _positive("base.aspect_ratio", data["aspect_ratio"])
+            B = float(building.modes.effective_height[0]) / validate.positive("base.aspect_ratio", data["aspect_ratio"])
         return Foundation(building, B, data.get("mass", floor_mass))
     if kind == "podium":
         check_keys(data, _PODIUM_KEYS, "base")
-        nc = _integer("base.columns", data.get("columns", 4))
+        nc = validate.integer("base.columns", data.get("columns", 4))
         if nc < 1:
             raise InputError("base.columns", f"a podium needs at least one column, got {nc}")
         if "column_half_height" in data:
-            H = _positive("base.column_half_height", data["column_half_height"])
+            H = validate.positive("base.column_half_height", data["column_half_height"])
         else:
             H = 0.5 * float(building.heights[0])       # story-high columns
         B = _one_of(data, "column_half_width", "aspect_ratio", "base")
         if "aspect_ratio" in data:
-            B = H / _positive("base.aspect_ratio", data["aspect_ratio"])
+            B = H / validate.positive("base.aspect_ratio", data["aspect_ratio"])
         if "cap_mass" in data and "eta" in data:
             raise InputError("base.eta", "give cap_mass or eta, not both")
         if "eta" in data:
-            cap = building.total_mass / _positive("base.eta", data["eta"])
+            cap = building.total_mass / validate.positive("base.eta", data["eta"])
         else:
-            cap = _number("base.cap_mass", data.get("cap_mass", floor_mass))
+            cap = validate.number("base.cap_mass", data.get("cap_mass", floor_mass))
             if cap < 0.0:
                 raise InputError("base.cap_mass", f"must not be negative, got {data['cap_mass']!r}")
         if "column_mass" in data and "gamma" in data:
@@ -159,7 +160,7 @@ def base_from_dict(data: dict, building: Building) -> RockingSystem:
         if "column_mass" in data:
             mc = data["column_mass"]
         else:
-            mc = cap / (nc * _positive("base.gamma", data.get("gamma", 10.0)))
+            mc = cap / (nc * validate.positive("base.gamma", data.get("gamma", 10.0)))
         return Podium(building, nc, H, B, mc, cap)
     if kind is None:
         raise InputError("base.kind", "missing (foundation or podium)")
@@ -171,7 +172,7 @@ def _one_of(data: dict, a: str, b: str, table: str):
         raise InputError(f"{table}.{b}", f"give {a} or {b}, not both")
     if a not in data and b not in data:
         raise InputError(f"{table}.{a}", f"missing (give {a} or {b})")
-    return _positive(f"{table}.{a}", data[a]) if a in data else None
+    return validate.positive(f"{table}.{a}", data[a]) if a in data else None
 
 
 def system_from_dict(data: dict) -> RockingSystem:

@@ -81,10 +81,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .validate import _number
-from .records import G, Record
-from .rocking import Foundation, RockingSystem
+from ..errors import InputError
+from .. import validate
+from ..constants import G
+from ..io.records import Record
+from ..model.rocking import Foundation, RockingSystem
 
 __all__ = ["export_opensees", "model_script", "opensees_model", "write_record", "run_model",
            "GRAVITY", "DAMPING", "CONTACT_RATIO", "CONTACT_DAMPING"]
@@ -178,7 +179,7 @@ def _option(name: str, value, allowed) -> str:
 
 
 def _nonnegative(name: str, value) -> float:
-    x = _number(name, value)
+    x = validate.number(name, value)
     if x < 0.0:
         raise InputError(name, f"must be a finite number >= 0, got {value!r}")
     return x
@@ -263,7 +264,7 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
 def model_script(system: RockingSystem, **options) -> str:
     """The text of the OpenSeesPy script of ``system`` (options as in
     :func:`opensees_model`)."""
-    from . import __version__
+    from ..version import __version__
     model = opensees_model(system, **options)
     literal = _literal(model)
     return (_TEMPLATE.replace("@VERSION@", __version__)

@@ -43,52 +43,26 @@ import math
 import re
 import time as _time
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from rockflex.errors import InputError
+from .. import validate
+from ..constants import G
+from ..errors import InputError
+from ..model.ground_motion import Record
 
 __all__ = [
     "G", "Record", "read_record", "list_records", "suite_records", "get_record", "load",
     "sine_pulse", "cycloidal_pulse", "ricker",
 ]
 
-G = 9.81
-"""Standard gravity used to convert g to m/s^2."""
 
 _log = logging.getLogger(__name__)
 
 
 # --------------------------------------------------------------------------- helpers
-def _number(value, field: str) -> float:
-    """Return ``value`` as a finite float or raise InputError(field)."""
-    if isinstance(value, bool):
-        raise InputError(field, f"must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(field, f"must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise InputError(field, f"must be finite, got {x}")
-    return x
-
-
-def _positive(value, field: str) -> float:
-    x = _number(value, field)
-    if x <= 0:
-        raise InputError(field, f"must be > 0, got {x:g}")
-    return x
-
-
-def _scale(value) -> float:
-    x = _number(value, "scale")
-    if x < 0:
-        raise InputError("scale", f"must be >= 0, got {x:g}")
-    return x
-
-
 def _unit_factor(units) -> float:
     """Factor from ``units`` to m/s^2: 'g' -> 9.81, 'm/s2' -> 1."""
     key = str(units).strip().lower().replace(" ", "")
@@ -97,93 +71,6 @@ def _unit_factor(units) -> float:
     if key in ("m/s2", "m/s^2", "m/s**2", "m/s/s"):
         return 1.0
     raise InputError("units", f"must be 'g' or 'm/s2', got {units!r}")
-
-
-def _array(value, field: str) -> np.ndarray:
-    try:
-        a = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(field, "must be an array of numbers") from None
-    if a.ndim != 1:
-        raise InputError(field, f"must be a 1-D array, got shape {a.shape}")
-    bad = np.flatnonzero(~np.isfinite(a))
-    if bad.size:
-        raise InputError(field, f"sample {bad[0]} is {a[bad[0]]} (values must be finite)")
-    a.flags.writeable = False
-    return a
-
-
-# --------------------------------------------------------------------------- Record
-@dataclass(frozen=True, eq=False)
-class Record:
-    """One horizontal ground-acceleration history.
-
-    Parameters
-    ----------
-    time : array_like
-        Sample times, s; strictly increasing, may start anywhere and be uneven.
-    acceleration : array_like
-        Ground acceleration, m/s^2, same length as ``time``.
-    name, event, station : str
-        Short name (e.g. ``"El Centro"``, ``"NF01a"`` or a file stem), earthquake and
-        recording station.
-
-    Notes
-    -----
-    Both arrays are stored as read-only float64 copies, so a record (including the
-    cached suite records) cannot be changed in place. Equality is identity.
-    """
-
-    time: np.ndarray
-    acceleration: np.ndarray
-    name: str = ""
-    event: str = ""
-    station: str = ""
-
-    def __post_init__(self):
-        t = _array(self.time, "time")
-        a = _array(self.acceleration, "acceleration")
-        if t.size != a.size:
-            raise InputError("time", f"has {t.size} samples but acceleration has {a.size}")
-        if a.size < 2:
-            raise InputError("acceleration", f"needs at least two samples, got {a.size}")
-        step = np.diff(t)
-        if np.any(step <= 0):
-            i = int(np.flatnonzero(step <= 0)[0]) + 1
-            raise InputError("time", f"not strictly increasing at sample {i} (t = {t[i]:g} s)")
-        for field in ("name", "event", "station"):
-            if not isinstance(getattr(self, field), str):
-                raise InputError(field, f"must be a string, got {getattr(self, field)!r}")
-        object.__setattr__(self, "time", t)
-        object.__setattr__(self, "acceleration", a)
-
-    @property
-    def dt(self) -> float:
-        """Median time step, s."""
-        return float(np.median(np.diff(self.time)))
-
-    @property
-    def duration(self) -> float:
-        """Last minus first sample time, s."""
-        return float(self.time[-1] - self.time[0])
-
-    @property
-    def pga(self) -> float:
-        """Peak ground acceleration max |a|, m/s^2."""
-        return float(np.max(np.abs(self.acceleration)))
-
-    @property
-    def npts(self) -> int:
-        """Number of samples."""
-        return int(self.time.size)
-
-    def scaled(self, factor: float) -> "Record":
-        """Return a copy with the acceleration multiplied by ``factor`` (>= 0, finite)."""
-        return replace(self, acceleration=self.acceleration * _scale(factor))
-
-    def __repr__(self) -> str:
-        return (f"Record(name={self.name!r}, npts={self.npts}, dt={self.dt:g} s, "
-                f"duration={self.duration:g} s, pga={self.pga:.4g} m/s^2)")
 
 
 # --------------------------------------------------------------------------- files
@@ -323,9 +210,9 @@ def read_record(path, *, units: str = "g", scale: float = 1.0,
     Record
         Acceleration in m/s^2; ``name`` is the file stem.
     """
-    factor, scale = _unit_factor(units), _scale(scale)
+    factor, scale = _unit_factor(units), validate.non_negative("scale", scale)
     if dt is not None:
-        dt = _positive(dt, "dt")
+        dt = validate.positive("dt", dt)
     p = Path(path)
     if not p.exists():
         raise InputError("record", f"file not found: {p}")
@@ -430,7 +317,7 @@ def get_record(name: str, *, scale: float = 1.0) -> Record:
     scale : float
         Non-negative factor applied to the acceleration (m/s^2).
     """
-    factor = _scale(scale)
+    factor = validate.non_negative("scale", scale)
     key = re.sub(r"[\s_\-]", "", str(name).lower())
     alias, key = _ALIASES.get(key, (None, key))
     m = re.fullmatch(r"(ff|nf)0*(\d{1,2})([ab])", key.lower())
@@ -471,13 +358,13 @@ def load(spec, *, units: str = "g", scale: float = 1.0, dt: float | None = None)
 # --------------------------------------------------------------------------- pulses
 def _grid(period, amplitude, dt, duration, default: float, shortest: float):
     """Validated (Tp, A, t) for the pulse generators; default/shortest in periods."""
-    tp = _positive(period, "period")
-    amp = _number(amplitude, "amplitude")
-    step = _positive(dt, "dt")
+    tp = validate.positive("period", period)
+    amp = validate.number("amplitude", amplitude)
+    step = validate.positive("dt", dt)
     if step > tp / 10:
         raise InputError("dt", f"{step:g} s is too coarse for a {tp:g} s pulse "
                          "(need dt <= period/10)")
-    total = default * tp if duration is None else _positive(duration, "duration")
+    total = default * tp if duration is None else validate.positive("duration", duration)
     if total < shortest * tp * (1 - 1e-9):
         raise InputError("duration", f"{total:g} s is shorter than the pulse "
                          f"({shortest * tp:g} s)")
@@ -502,7 +389,7 @@ def sine_pulse(period: float, amplitude: float, *, cycles: float = 1.0, dt: floa
     duration : float, optional
         Record length, s; default ``(cycles + 4) * Tp`` (four periods of free vibration).
     """
-    n_cyc = _positive(cycles, "cycles")
+    n_cyc = validate.positive("cycles", cycles)
     tp, amp, t = _grid(period, amplitude, dt, duration, n_cyc + 4, n_cyc)
     acc = np.where(t <= n_cyc * tp, amp * np.sin(2 * np.pi * t / tp), 0.0)
     return Record(t, acc, name=f"sine Tp={tp:g}s", event="synthetic")
