@@ -84,7 +84,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
              plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg")):
     """Time-history response of a rocking system to a ground motion."""
     from .io import records as rec
-    from .io.output import check_plot_path, check_series_path, dumps, plot_response, write_series
+    from .io.output import check_plot_path, check_series_path, dumps, write_series
+    from .plotting.response import plot_response
     from .simulate import simulate as run
 
     s = _system(system)

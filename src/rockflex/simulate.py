@@ -180,7 +180,9 @@ class Response:
         }
 
 
-def _model_modes(system: RockingSystem, model: str, modes) -> int:
+def model_modes(system: RockingSystem, model: str, modes) -> int:
+    """The number of modal coordinates kept: all N for ``model="full"``, ``modes`` (default 1)
+    for ``"surrogate"``; the one check of ``model``/``modes`` (InputError naming the field)."""
     if model not in MODELS:
         raise InputError("model", f"unknown model {model!r} (full or surrogate)")
     n = system.building.stories
@@ -211,7 +213,7 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     """
     if not isinstance(record, Record):
         raise InputError("record", "must be a rockflex Record (see rockflex.read_record)")
-    k = _model_modes(system, model, modes)
+    k = model_modes(system, model, modes)
     if scale != 1.0:
         record = record.scaled(scale)
     hs = HybridSystem(system, k, rest_velocity=rest_velocity)

@@ -70,7 +70,9 @@ def matrix(field: str, value) -> np.ndarray:
     """A 2-D array of finite numbers from nested lists (or a numpy array)."""
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         return value.astype(float)
-    if not isinstance(value, (list, tuple)) or not all(isinstance(r, (list, tuple, np.ndarray)) for r in value):
+    rows_ok = isinstance(value, (list, tuple)) and all(isinstance(r, (list, tuple, np.ndarray))
+                                                       for r in value)
+    if not rows_ok:
         raise InputError(field, "must be an N×N matrix (a list of rows of numbers)")
     rows = [[entry(field, x, i, j) for j, x in enumerate(r)] for i, r in enumerate(value)]
     if len({len(r) for r in rows}) > 1:

@@ -91,11 +91,14 @@ def spectrum_output() -> dict:
         data = {}
         for f in nc:
             with xr.open_dataset(f) as ds:
-                data[f.name] = {name: {"dims": list(ds[name].dims),
-                                       "values": ds[name].values.astype(float).ravel().tolist()
-                                       if ds[name].dtype.kind in "fiub" else ds[name].values.astype(str).ravel().tolist()}
+                data[f.name] = {name: {"dims": list(ds[name].dims), "values": _values(ds[name])}
                                 for name in list(ds.variables)}
     return {"summary": _strip(doc), "datasets": data}
+
+
+def _values(var) -> list:
+    kind = float if var.dtype.kind in "fiub" else str
+    return var.values.astype(kind).ravel().tolist()
 
 
 def paper_output() -> dict:

@@ -10,12 +10,15 @@ import json
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
-from ..simulate import Response
 from ..model.uplifted import UpliftedModes
+
+if TYPE_CHECKING:
+    from ..simulate import Response
 
 SERIES_FORMATS = (".csv", ".npz", ".nc")
 
@@ -58,7 +61,7 @@ def check_plot_path(path) -> Path:
     return path
 
 
-def series_columns(resp: Response) -> dict[str, np.ndarray]:
+def series_columns(resp: "Response") -> dict[str, np.ndarray]:
     """The time series of a response as named columns (SI units)."""
     cols = {"time": resp.time, "ground_acceleration": resp.ground_acceleration, "pivot": resp.pivot,
             "theta": resp.theta, "theta_dot": resp.theta_dot, "roof_displacement": resp.roof_displacement,
@@ -73,7 +76,7 @@ def series_columns(resp: Response) -> dict[str, np.ndarray]:
     return cols
 
 
-def write_series(resp: Response, path) -> Path:
+def write_series(resp: "Response", path) -> Path:
     """Write the time series of ``resp`` to ``path`` (.csv, .npz or .nc)."""
     path = check_series_path(path)
     cols = series_columns(resp)
@@ -102,39 +105,6 @@ def _attr(v):
     if isinstance(v, list):
         return "; ".join(map(str, v))
     return v
-
-
-def plot_response(resp: Response, path, title: str = "") -> Path:
-    """θ(t), roof displacement and base shear, with the rocking intervals shaded."""
-    path = check_plot_path(path)
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = resp.time
-    rocking = resp.pivot != 0
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
-    panels = [(resp.theta * 1e3, "θ [mrad]"), (resp.roof_displacement * 1e3, "roof displacement [mm]"),
-              (resp.base_shear / 1e3, "base shear [kN]")]
-    for ax, (y, label) in zip(axes, panels):
-        ax.plot(t, y, lw=0.8, color="C0")
-        ax.fill_between(t, 0, 1, where=rocking, color="C1", alpha=0.15, transform=ax.get_xaxis_transform(),
-                        step="post", label="rocking")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    theta_ov = resp.hybrid.system.overturning_angle * 1e3
-    if resp.theta_max > 0.5 * theta_ov * 1e-3:
-        for sgn in (-1, 1):
-            axes[0].axhline(sgn * theta_ov, color="C3", lw=0.8, ls="--", label="θ_ov" if sgn > 0 else None)
-    axes[0].legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(title or f"{resp.model} model ({resp.modes} mode{'s' * (resp.modes > 1)}); "
-                      f"{resp.uplifts} uplifts, {resp.impacts} impacts"
-                      + ("; OVERTURNED" if resp.overturned else ""), fontsize=10)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130, format=path.suffix[1:].lower())
-    plt.close(fig)
-    return path
 
 
 def modes_summary(system, up: UpliftedModes) -> dict:

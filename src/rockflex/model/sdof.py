@@ -9,8 +9,8 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
-from .ground_motion import Record
 from .first_order_hold import sdof_step
+from .ground_motion import Record
 
 __all__ = ["SA_DAMPING", "pseudo_acceleration"]
 

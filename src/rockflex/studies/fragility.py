@@ -101,8 +101,8 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
     if isinstance(system, HybridSystem):
         hs = system
     else:
-        from ..simulate import _model_modes
-        hs = HybridSystem(system, _model_modes(system, model, modes))
+        from ..simulate import model_modes
+        hs = HybridSystem(system, model_modes(system, model, modes))
     if not ladder > 1.0:
         raise InputError("ladder", f"must be > 1, got {ladder!r}")
     if not rtol > 0.0:
