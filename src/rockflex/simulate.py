@@ -2,24 +2,45 @@
 
 :func:`simulate` builds the :class:`~rockflex.hybrid.HybridSystem` of the requested
 model (full: all N modes; surrogate: ``modes`` modes, default 1 — the paper's 2DOF),
-runs the one compiled integrator of :mod:`rockflex.integrator` and wraps what it
+runs the one compiled integrator of :mod:`rockflex.engine.kernel` and wraps what it
 returns in a :class:`Response`.
 """
 from __future__ import annotations
 
 import warnings
+import weakref
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
-from .engine import kernel as integrator
+from .engine import kernel
+from .engine.coefficients import nominal_step
+from .engine.events import EVENT_NAMES, Status
+from .engine.records import PEAK_ROOF, PEAK_SHEAR, PEAK_THETA, COUNT_IMPACTS, COUNT_UPLIFTS, Step, \
+    contact_record, empty_buffers
 from .errors import InputError
-from .model.hybrid import ROCK, HybridSystem
 from .model.ground_motion import Record
+from .model.hybrid import ROCK, HybridSystem
 from .model.rocking import RockingSystem
 
 MODELS = ("full", "surrogate")
+
+_STEPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+# HybridSystem → {(h, energy): Step}: the nominal-step coefficients, computed once per
+# system and step length (sweeps run many records of one dt on one system)
+
+
+def step_coefficients(hs: HybridSystem, h: float, energy: bool = True) -> Step:
+    """The :class:`~rockflex.engine.records.Step` of ``hs`` for steps of length h [s], with
+    the energy quadrature nodes if ``energy`` (cached per system and h; coefficients with
+    the nodes serve a run without energy too)."""
+    steps = _STEPS.setdefault(hs, {})
+    if (h, True) in steps:
+        return steps[(h, True)]
+    if (h, energy) not in steps:
+        steps[(h, energy)] = nominal_step(hs.kernel_arrays(), h, energy)
+    return steps[(h, energy)]
 
 
 class NumericalWarning(UserWarning):
@@ -79,7 +100,7 @@ class Response:
     def events(self) -> list:
         """The events of the run, in order: a list of :class:`Event`."""
         t, k, p = self._events
-        return [Event(float(t[i]), integrator.EVENT_NAMES[k[i]], int(p[i])) for i in range(len(t))]
+        return [Event(float(t[i]), EVENT_NAMES[k[i]], int(p[i])) for i in range(len(t))]
 
     # -- time series --------------------------------------------------------------
 
@@ -90,7 +111,7 @@ class Response:
         if self._series is None:
             raise InputError("series", "this run kept no time series (series=False)")
         y, phase, ev_t, ev_state, ev_pivot, n_done = self._series
-        V = self.hybrid.kernel_arrays()[1]
+        V = self.hybrid.kernel_arrays().V
         t = self.record.time[:n_done]
         x = np.empty((n_done, V.shape[1]))
         for p in (0, 1):
@@ -230,7 +251,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     if warn:
         for msg in notes:
             warnings.warn(msg, NumericalWarning, stacklevel=3)
-    lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock = hs.kernel_arrays()
+    phases = hs.kernel_arrays()
+    contact = contact_record(hs)
     t = np.ascontiguousarray(record.time, dtype=float)
     a = np.ascontiguousarray(record.acceleration, dtype=float)
     if scale != 1.0:
@@ -238,23 +260,18 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
     if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
         h0 = float(np.median(np.diff(t)))
-    step = hs.nominal_step(h0, energy)
-    n = hs.state_size
-    nsamp = t.size
-    cap = 1024 + nsamp // 4               # events; grown (and the run repeated) if too few
+    step = step_coefficients(hs, h0, energy)
+    cap = 1024 + t.size // 4              # events; grown (and the run repeated) if too few
     while True:
-        ys = np.zeros((nsamp if series else 1, lam.shape[1]), complex)
-        ph = np.zeros(nsamp if series else 1)
-        ev_t, ev_k, ev_p = np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap)
-        ev_x = np.zeros((cap if series else 1, n))
-        status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end = integrator.run(
-            t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock,
-            hs.mo_ground, hs.resisting_moment, hs.overturning_angle, hs.modes, hs.impact,
-            hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
-            series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, integrator.GAUSS_NODES, integrator.GAUSS_WEIGHTS)
-        if status == integrator.OK:
+        buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy))
+        out = kernel.run(t, a, phases, contact, step, buf)
+        if out.status == Status.OK:
             break
         cap *= 4
+    n_ev = out.n_events
+    ev_t, ev_k, ev_p, ev_x = buf.event_time, buf.event_kind, buf.event_pivot, buf.event_state
+    overturned, w_in, w_d, loss, w_gross, x_end = (out.overturned, out.input_work, out.damping_work,
+                                                   out.impact_loss, out.gross_input_work, out.x)
     t_ov = float(ev_t[n_ev - 1]) if overturned else None
     energy_terms = err = None
     if energy:
@@ -267,9 +284,11 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         err = abs(residual) / scale
         energy_terms["gross_input_work"] = w_gross
         energy_terms["residual"] = residual
-    sers = (ys, ph, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], done) if series else None
-    return Response(model=model, modes=hs.modes, theta_max=float(peaks[0]),
-                    roof_displacement_max=float(peaks[1]), base_shear_max=float(peaks[2]),
-                    overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[0]),
-                    impacts=int(counts[1]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]), energy_balance_error=err,
-                    energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers)
+    sers = (buf.series, buf.series_pivot, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], out.n_samples) if series else None
+    peaks, counts = out.peaks, out.counts
+    return Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
+                    roof_displacement_max=float(peaks[PEAK_ROOF]), base_shear_max=float(peaks[PEAK_SHEAR]),
+                    overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[COUNT_UPLIFTS]),
+                    impacts=int(counts[COUNT_IMPACTS]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]),
+                    energy_balance_error=err, energy=energy_terms, warnings=notes, hybrid=hs, record=record,
+                    _series=sers)

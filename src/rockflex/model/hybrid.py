@@ -23,17 +23,50 @@ Eq 21), with the podium returned to rest when ``|θ̇|`` after an impact is belo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import IntEnum
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
-from ..engine.kernel import ZENO_AMPLITUDE, OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
 from .rocking import Podium, RockingSystem
 
-REST, ROCK = 0, 1
-VVEL, RESTITUTION = 0, 1
+__all__ = ["Phase", "REST", "ROCK", "ImpactRule", "VVEL", "RESTITUTION", "OutputRow", "OUT_THETA",
+           "OUT_THETA_DOT", "OUT_ROOF", "OUT_SHEAR", "OUT_MO", "OUT_POWER", "ZENO_FRACTION", "ZENO_AMPLITUDE",
+           "CONDITION_LIMIT", "Phases", "HybridSystem", "conjugate_representatives", "hybrid_system"]
+
+
+class Phase(IntEnum):
+    """The index of a phase in every ``(2, …)`` array."""
+
+    REST = 0
+    ROCK = 1      # about either pivot: the pivot s = ±1 is an input
+
+
+class ImpactRule(IntEnum):
+    """The reset at an impact (``θ = 0`` while rocking)."""
+
+    VVEL = 0          # foundation: q̇ += Φᵀ m b θ̇, θ̇ = 0, rest (Eq 18)
+    RESTITUTION = 1   # podium: θ̇ ← r θ̇ about the other pivot, q̇ kept (Eq 21)
+
+
+class OutputRow(IntEnum):
+    """The rows of :attr:`HybridSystem.outputs`: linear functionals of the state x."""
+
+    THETA = 0
+    THETA_DOT = 1
+    ROOF = 2          # roof displacement u_N
+    SHEAR = 3         # base shear V_b
+    MO = 4            # overturning moment M_o without its ü_g term (``mo_ground``)
+    POWER = 5         # eᵀż: the input power is −ü_g eᵀż
+
+
+# plain ints of the same (for indexing, and for the compiled engine, which freezes them)
+REST, ROCK = int(Phase.REST), int(Phase.ROCK)
+VVEL, RESTITUTION = int(ImpactRule.VVEL), int(ImpactRule.RESTITUTION)
+OUT_THETA, OUT_THETA_DOT, OUT_ROOF, OUT_SHEAR, OUT_MO, OUT_POWER = (int(r) for r in OutputRow)
 
 ZENO_FRACTION = 1e-6
 """The podium returns to rest after an impact that leaves ``|θ̇|`` below
@@ -41,9 +74,13 @@ ZENO_FRACTION = 1e-6
 rocking excursion to θ_ov). Below it the remaining impacts form a geometric sequence
 (ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov. The sequence also ends at
 an impact whose rebound ``θ̇₊²/(2|θ̈₊|)`` would rise less than
-``integrator.ZENO_AMPLITUDE = 1e-12`` θ_ov (``rest_amplitude``): a superstructure can keep
+:data:`ZENO_AMPLITUDE` θ_ov (``rest_amplitude``): a superstructure can keep
 |θ̇₊| above the velocity threshold while it pushes θ straight back, and such bounces,
 far below the resolution of θ, would otherwise chatter on."""
+
+ZENO_AMPLITUDE = 1e-12
+"""A podium's Zeno sequence of impacts ends (rest) at an impact whose rebound would
+rise less than this fraction of θ_ov (:attr:`HybridSystem.rest_amplitude`)."""
 
 CONDITION_LIMIT = 1e3
 """Largest condition number of a phase's (balanced) eigenbasis that is used as is; a
@@ -52,6 +89,24 @@ path loses digits about as cond²·1e-17 (measured near critical damping: 1e-10 
 1.4e3, 2e-8 at 1.4e5, 5e-6 at 1.4e6); over the valid parameter ranges the condition
 number stays below ~500 (median 30)."""
 
+
+class Phases(NamedTuple):
+    """Both phases in their (reduced) eigenbasis, as the engine takes them
+    (:meth:`HybridSystem.kernel_arrays`). Index 0 is the rest phase, 1 the rocking phase
+    (:class:`Phase`); each has ``m`` coordinates of which the first ``sizes[p]`` are live
+    (the rest are inert padding); ``n`` is the state size."""
+
+    lam: np.ndarray           # (2, m) complex: eigenvalues
+    V: np.ndarray             # (2, n, m) complex: x = Re(V y)
+    W: np.ndarray             # (2, m, n) complex: y = W x
+    beta: np.ndarray          # (2, m) complex: W b_g, the weights of ü_g
+    gam_rock: np.ndarray      # (m,) complex: W b_r of the rocking phase, the weight of the pivot s
+    outputs: np.ndarray       # (2, 6, m) complex: the OutputRow rows, Re(o·y)
+    mo_rate_row: np.ndarray   # (2, m) complex: Ṁ_o = Re(R·y) + r_β ü_g (+ mo_ground ü_g')
+    mo_rate_beta: np.ndarray  # (2,) float: r_β
+    sizes: np.ndarray         # (2,) int64: live coordinates of each phase
+    Z_rest: np.ndarray        # (n+3, n+3) augmented matrix of a dense rest phase, else (0, 0)
+    Z_rock: np.ndarray        # (n+3, n+3) augmented matrix of a dense rocking phase, else (0, 0)
 
 
 @dataclass(eq=False)
@@ -67,8 +122,13 @@ class HybridSystem:
     b_ground : (2, n) ground-acceleration input vectors
     b_rock : (n,) the input of the constant ``M_r`` term (times the pivot ``s``)
     outputs : (2, 6, n) rows giving θ, θ̇, roof displacement, base shear, M_o and
-        ``eᵀż`` (for the input power) from x in each phase; ``mo_ground`` the ü_g term
-        of M_o
+        ``eᵀż`` (for the input power) from x in each phase (:class:`OutputRow`);
+        ``mo_ground`` the ü_g term of M_o
+    resisting_moment, overturning_angle : M_r [N·m], θ_ov [rad]
+    impact : the :class:`ImpactRule`; ``lever`` (k,) its VVEL lever, ``restitution`` r
+    rest_velocity, rest_amplitude : a podium returns to rest after an impact that leaves
+        |θ̇| below ``rest_velocity`` [rad/s] or whose rebound would rise less than
+        ``rest_amplitude`` [rad]
     """
 
     system: RockingSystem
@@ -125,8 +185,8 @@ class HybridSystem:
         self.outputs = out
         self.mo_ground = sysm.excitation - coupling @ md.L_h[:k]
         self.lever = coupling.copy()               # VVEL (Eq 18): q̇ += Φᵀ m b θ̇ (Ḋ += h* θ̇)
-        self.impact = RESTITUTION if isinstance(sysm, Podium) else VVEL
-        self.restitution = float(sysm.restitution) if self.impact == RESTITUTION else 0.0
+        self.impact = ImpactRule.RESTITUTION if isinstance(sysm, Podium) else ImpactRule.VVEL
+        self.restitution = float(sysm.restitution) if self.impact == ImpactRule.RESTITUTION else 0.0
         if self.rest_velocity is None:
             self.rest_velocity = ZENO_FRACTION * sysm.overturning_angle * np.sqrt(-sysm.p2)
         self.damping_diag = np.diag(self.C).copy()
@@ -136,7 +196,6 @@ class HybridSystem:
         self.rest_amplitude = ZENO_AMPLITUDE * self.overturning_angle
         self._eigen = None
         self._kernel = None
-        self._steps = {}
 
     @property
     def state_size(self) -> int:
@@ -206,8 +265,8 @@ class HybridSystem:
                 notes.append(f"eigenbasis of the {name} phase is ill-conditioned (cond {cond[p]:.2e}); {action}")
         return notes
 
-    def kernel_arrays(self):
-        """The arrays the integrator takes, in the eigenbasis (computed once).
+    def kernel_arrays(self) -> Phases:
+        """The arrays the integrator takes, in the eigenbasis (computed once): a :class:`Phases`.
 
         A real state has conjugate coordinates on a conjugate pair of eigenvalues, so
         only one of each pair is integrated (:func:`conjugate_representatives`): ``lam``
@@ -246,21 +305,9 @@ class HybridSystem:
             for p in np.flatnonzero(dense):
                 mo_rate_row[p] = self.outputs[p, OUT_MO] @ self.A[p]
                 mo_rate_beta[p] = self.outputs[p, OUT_MO] @ self.b_ground[p]
-            self._kernel = (lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
-                            mo_rate_beta, sizes, Z[REST], Z[ROCK])
+            self._kernel = Phases(lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
+                                  mo_rate_beta, sizes, Z[REST], Z[ROCK])
         return self._kernel
-
-    def nominal_step(self, h: float, energy: bool = True):
-        """Propagation coefficients of one step of length h [s], with the energy
-        quadrature nodes if ``energy`` (cached per h)."""
-        if (h, True) in self._steps:
-            return self._steps[(h, True)]
-        if (h, energy) not in self._steps:
-            lam, _, _, beta, gam_rock, *_ = self.kernel_arrays()
-            gam = np.zeros_like(beta)
-            gam[ROCK] = gam_rock
-            self._steps[(h, energy)] = nominal_step(lam, beta, gam, h, energy)
-        return self._steps[(h, energy)]
 
     def kinetic_energy(self, x) -> float:
         zd = x[self.modes + 1:]

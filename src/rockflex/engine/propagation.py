@@ -1,0 +1,184 @@
+"""The exact solution of one linear phase (compiled): advance it, and read outputs off it.
+
+Between events every phase is linear time-invariant and the ground acceleration is
+linear between samples, so in the eigenbasis ``y = W x`` of the phase's state matrix
+the solution over a time ``τ`` from a state ``y_0`` is exact and diagonal::
+
+    y(τ) = e^{λτ} y_0 + β (u_c τ φ₁(λτ) + σ τ² φ₂(λτ)) + s γ τ φ₁(λτ)
+
+with ``φ₁(z) = (eᶻ − 1)/z``, ``φ₂(z) = (eᶻ − 1 − z)/z²``, ``u_c`` the ground
+acceleration at the start, ``σ`` its slope, ``β = W b_g``, ``γ = W b_r`` and ``s`` the
+pivot (the first-order hold of :mod:`rockflex.model.first_order_hold`, evaluated at any
+τ). Every output is a linear functional ``Re(o·y)``. A phase whose eigenbasis is
+ill-conditioned is *dense*: y = x, advanced by the exponential of its augmented matrix.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..model.first_order_hold import TINY
+
+__all__ = ["EXPM_TERMS", "exp_phi", "expm", "advance_dense", "advance", "dot_re", "dot_re_rate", "to_state",
+           "to_modal", "fast_step_outputs", "flush_tiny_parts"]
+
+_INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(18)])   # φ₂ = Σ zᵐ/(m+2)!
+
+
+@njit(cache=True, inline="always")
+def exp_phi(z):
+    """eᶻ, φ₁(z), φ₂(z) without cancellation near z = 0: there φ₂ by Horner's rule with
+    as many terms as |z| needs for full precision (|z|ᵗ/(t+2)! < 1e-17), then
+    φ₁ = 1 + z φ₂ and eᶻ = 1 + z φ₁."""
+    r = abs(z)
+    if r < 1.0:
+        if r > 0.25:
+            top = 17
+        elif r > 0.05:
+            top = 12
+        elif r > 5e-3:
+            top = 8
+        elif r > 1e-4:
+            top = 5
+        else:
+            top = 3
+        p2 = complex(_INV_FACT2[top])
+        for m in range(top - 1, -1, -1):
+            p2 = p2 * z + _INV_FACT2[m]
+        p1 = 1.0 + z * p2
+        return 1.0 + z * p1, p1, p2
+    ez = np.exp(z)
+    iz = 1.0 / z
+    p1 = (ez - 1.0) * iz
+    return ez, p1, (p1 - 1.0) * iz
+
+
+EXPM_TERMS = 18
+"""Taylor terms of the matrix exponential after scaling to norm ≤ 1/2 (error < 1e-21)."""
+
+
+@njit(cache=True)
+def expm(Z, tau):
+    """exp(Zτ) by scaling and squaring of its Taylor series (Horner's rule)."""
+    n = Z.shape[0]
+    norm = 0.0
+    for i in range(n):
+        norm = max(norm, np.abs(Z[i]).sum() * tau)
+    squarings = 0
+    while norm > 0.5:
+        norm *= 0.5
+        squarings += 1
+    X = Z * (tau / 2.0**squarings)
+    eye = np.eye(n)
+    F = eye.copy()
+    for term in range(EXPM_TERMS, 0, -1):       # F ← I + X F / term
+        F = eye + (X @ F) / term
+    for _ in range(squarings):
+        F = F @ F
+    return F
+
+
+@njit(cache=True)
+def advance_dense(Z, sgn, y0, tau, uc, slope, out):
+    """out ← x(τ) of a dense phase (y = x): the exponential of its augmented matrix
+    ``Z`` acting on ``[x, ü_g, ü_g', s]`` (the expm fallback)."""
+    n = Z.shape[0] - 3
+    F = expm(Z, tau)
+    for i in range(n):
+        acc = F[i, n] * uc + F[i, n + 1] * slope + F[i, n + 2] * sgn
+        for j in range(n):
+            acc += F[i, j] * y0[j].real
+        out[i] = acc
+
+
+@njit(cache=True)
+def advance(ph, sgn, y0, tau, uc, slope, out):
+    """out ← y(τ) from y0 in the phase ``ph`` (a :class:`~rockflex.engine.records.PhaseView`;
+    see the module docstring); a dense phase by :func:`advance_dense`."""
+    if ph.Z.shape[0] > 0:
+        advance_dense(ph.Z, sgn, y0, tau, uc, slope, out)
+        return
+    lam, beta, gam = ph.lam, ph.beta, ph.gam
+    for i in range(lam.size):
+        ez, p1, p2 = exp_phi(lam[i] * tau)
+        out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
+
+
+@njit(cache=True)
+def dot_re(o, y):
+    """Re(o · y): the output of row ``o`` in the state ``y``."""
+    acc = 0.0
+    for i in range(o.size):
+        acc += o[i].real * y[i].real - o[i].imag * y[i].imag
+    return acc
+
+
+@njit(cache=True)
+def dot_re_rate(o, ph, sgn, y, u):
+    """Re(o · ẏ) with ẏ = λ y + β u + s γ (a dense phase: ẏ = A y + b_g u + s b_r)."""
+    acc = 0.0
+    Zp = ph.Z
+    if Zp.shape[0] > 0:
+        n = Zp.shape[0] - 3
+        for i in range(n):
+            v = Zp[i, n] * u + Zp[i, n + 2] * sgn
+            for j in range(n):
+                v += Zp[i, j] * y[j].real
+            acc += o[i].real * v
+        return acc
+    lam, beta, gam = ph.lam, ph.beta, ph.gam
+    for i in range(o.size):
+        v = lam[i] * y[i] + beta[i] * u + sgn * gam[i]
+        acc += o[i].real * v.real - o[i].imag * v.imag
+    return acc
+
+
+@njit(cache=True)
+def to_state(V, y, x):
+    """x ← Re(V y)."""
+    for i in range(x.size):
+        acc = 0.0
+        for j in range(y.size):
+            acc += V[i, j].real * y[j].real - V[i, j].imag * y[j].imag
+        x[i] = acc
+
+
+@njit(cache=True)
+def to_modal(W, x, y):
+    """y ← W x."""
+    for i in range(y.size):
+        acc = 0j
+        for j in range(x.size):
+            acc += W[i, j] * x[j]
+        y[i] = acc
+
+
+@njit(cache=True)
+def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
+    """One nominal step (out ← E y + C0 u_0 + C1 u_1 + s CC) and four outputs Re(r·out),
+    in one pass."""
+    a = 0.0
+    b = 0.0
+    c = 0.0
+    d = 0.0
+    for i in range(E.size):
+        v = E[i] * y[i] + C0[i] * u0 + C1[i] * u1 + sgn * CC[i]
+        out[i] = v
+        a += ra[i].real * v.real - ra[i].imag * v.imag
+        b += rb[i].real * v.real - rb[i].imag * v.imag
+        c += rc[i].real * v.real - rc[i].imag * v.imag
+        d += rd[i].real * v.real - rd[i].imag * v.imag
+    return a, b, c, d
+
+
+@njit(cache=True)
+def flush_tiny_parts(y):
+    """Zero the parts of y below TINY: a free vibration decaying in a long zero tail
+    would otherwise end in subnormal numbers, whose arithmetic is ~100× slower (and
+    which round to themselves under the decay, so they never reach zero)."""
+    for i in range(y.size):
+        re, im = y[i].real, y[i].imag
+        if abs(re) < TINY or abs(im) < TINY:
+            y[i] = complex(0.0 if abs(re) < TINY else re, 0.0 if abs(im) < TINY else im)

@@ -1,0 +1,121 @@
+"""The resets of the hybrid system at its events, and the event record (compiled).
+
+Each reset acts on the real state ``x`` (``z = [θ, q_1…q_k]``, ``x = [z, ż]``) at the
+event and leaves the modal coordinates ``y`` of the phase that follows: an uplift starts
+rocking (``θ = θ̇ = 0``); an impact applies the model's :class:`~rockflex.model.hybrid.ImpactRule`
+(VVEL, Eq 18, or restitution, Eq 21) and either rocks on about the other pivot or comes
+to rest; a graze (an uplift whose rocking never takes θ off zero) is undone.
+"""
+from __future__ import annotations
+
+from numba import njit
+
+from ..model.hybrid import OUT_MO, OUT_THETA_DOT, REST, RESTITUTION, ROCK, VVEL
+from .energy import kinetic
+from .events import EV_IMPACT, EV_OVERTURN, EV_REST, EV_UPLIFT, GUARD_UPLIFT_LEFT
+from .propagation import dot_re, dot_re_rate, to_modal, to_state
+from .records import COUNT_IMPACTS, COUNT_UPLIFTS, WORK_IMPACT_LOSS
+
+__all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn", "impact", "come_to_rest",
+           "rest_moment"]
+
+
+@njit(cache=True)
+def record_event(buffers, n_ev, t, kind, pivot, x):
+    """Append an event (time t [s], EventKind, pivot, and the state x when the series is
+    kept) to the buffers; returns the new number of events."""
+    buffers.event_time[n_ev] = t
+    buffers.event_kind[n_ev] = kind
+    buffers.event_pivot[n_ev] = pivot
+    if buffers.event_state.shape[0] > 1:          # states are kept only with the time series
+        buffers.event_state[n_ev, :] = x
+    return n_ev + 1
+
+
+@njit(cache=True)
+def uplift_pivot(g_ev):
+    """The pivot of the rocking that an uplift guard starts: about the left pivot when
+    M_o > 0 (GUARD_UPLIFT_LEFT), the right one when M_o < 0."""
+    return -1.0 if g_ev == GUARD_UPLIFT_LEFT else 1.0
+
+
+@njit(cache=True)
+def lift_off(phases, buffers, counts, n_ev, t, sgn, x, y, nk):
+    """Uplift at time t about pivot ``sgn``: θ = θ̇ = 0, the uplift counted and recorded,
+    y ← the rocking phase's coordinates of x. Returns the number of events."""
+    counts[COUNT_UPLIFTS] += 1
+    x[0] = 0.0
+    x[nk] = 0.0
+    n_ev = record_event(buffers, n_ev, t, EV_UPLIFT, sgn, x)
+    to_modal(phases.W[ROCK], x, y)
+    return n_ev
+
+
+@njit(cache=True)
+def undo_uplift(phases, counts, n_ev, x, y):
+    """An uplift whose rocking never took θ off zero was a graze: it did not happen
+    (DESIGN.md §1 note 12). Its count and record are withdrawn and y ← the rest phase's
+    coordinates of the state. Returns the number of events."""
+    to_state(phases.V[ROCK], y, x)
+    counts[COUNT_UPLIFTS] -= 1
+    to_modal(phases.W[REST], x, y)
+    return n_ev - 1
+
+
+@njit(cache=True)
+def overturn(c, buffers, n_ev, t, sgn, x):
+    """Overturning at time t: θ = s θ_ov, recorded. Returns the number of events."""
+    x[0] = sgn * c.theta_ov
+    return record_event(buffers, n_ev, t, EV_OVERTURN, sgn, x)
+
+
+@njit(cache=True)
+def impact(ph, phases, c, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
+    """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
+    and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
+    ``q̇ += lever θ̇``, ``θ̇ = 0``, rest. Restitution (Eq 21): ``θ̇ ← r θ̇`` about the other
+    pivot, or rest when |θ̇| falls below ``rest_velocity`` or the rebound θ̇₊²/(2|θ̈₊|)
+    below ``rest_amplitude`` (the superstructure can hold |θ̇₊| above the velocity
+    threshold while pushing θ back at once, and bounces far below the resolution of θ
+    would chatter on without end). The kinetic energy lost goes to
+    ``acc[WORK_IMPACT_LOSS]``. Returns (to rest, number of events); when it rocks on,
+    y holds the rocking phase's coordinates of x."""
+    nk = c.modes + 1
+    counts[COUNT_IMPACTS] += 1
+    ke_before = kinetic(x, c.mass, nk)
+    thd = x[nk]
+    x[0] = 0.0
+    n_ev = record_event(buffers, n_ev, t, EV_IMPACT, sgn, x)
+    if c.impact == VVEL:
+        for i in range(c.modes):                   # VVEL, Eq 18
+            x[nk + 1 + i] += c.lever[i] * thd
+        x[nk] = 0.0
+        to_rest = True
+    else:
+        x[nk] = c.restitution * thd                # Eq 21
+        to_rest = abs(x[nk]) < c.rest_velocity
+        if not to_rest:
+            to_modal(phases.W[ROCK], x, y)
+            thdd = -sgn * dot_re_rate(ph.rows[OUT_THETA_DOT], ph, -sgn, y, ue)
+            to_rest = thdd < 0.0 and x[nk] * x[nk] < -2.0 * thdd * c.rest_amplitude
+        if to_rest:
+            x[nk] = 0.0
+    acc[WORK_IMPACT_LOSS] += ke_before - kinetic(x, c.mass, nk)
+    return to_rest, n_ev
+
+
+@njit(cache=True)
+def come_to_rest(phases, c, buffers, n_ev, t, x, y):
+    """The end of rocking at an impact: a podium's (the end of its Zeno sequence) is
+    recorded as a rest event; y ← the rest phase's coordinates of x. Returns the number
+    of events."""
+    if c.impact == RESTITUTION:
+        n_ev = record_event(buffers, n_ev, t, EV_REST, 0.0, x)
+    to_modal(phases.W[REST], x, y)
+    return n_ev
+
+
+@njit(cache=True)
+def rest_moment(phases, c, y, u):
+    """M_o at rest in the state y with ground acceleration u."""
+    return dot_re(phases.outputs[REST][OUT_MO], y) + c.mo_ground * u
