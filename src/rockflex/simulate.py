@@ -17,8 +17,17 @@ import numpy as np
 from .engine import kernel
 from .engine.coefficients import nominal_step
 from .engine.events import EVENT_NAMES, Status
-from .engine.records import PEAK_ROOF, PEAK_SHEAR, PEAK_THETA, COUNT_IMPACTS, COUNT_UPLIFTS, Step, \
-    contact_record, empty_buffers
+from .engine.records import (
+    COUNT_IMPACTS,
+    COUNT_UPLIFTS,
+    PEAK_ROOF,
+    PEAK_SHEAR,
+    PEAK_THETA,
+    Step,
+    contact_record,
+    empty_buffers,
+    inertia_record,
+)
 from .errors import InputError
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
@@ -252,7 +261,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         for msg in notes:
             warnings.warn(msg, NumericalWarning, stacklevel=3)
     phases = hs.kernel_arrays()
-    contact = contact_record(hs)
+    contact, inertia = contact_record(hs), inertia_record(hs)
     t = np.ascontiguousarray(record.time, dtype=float)
     a = np.ascontiguousarray(record.acceleration, dtype=float)
     if scale != 1.0:
@@ -264,7 +273,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     cap = 1024 + t.size // 4              # events; grown (and the run repeated) if too few
     while True:
         buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy))
-        out = kernel.run(t, a, phases, contact, step, buf)
+        out = kernel.run(t, a, phases, contact, inertia, step, buf)
         if out.status == Status.OK:
             break
         cap *= 4

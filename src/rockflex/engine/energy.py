@@ -19,9 +19,9 @@ __all__ = ["energy_quadrature", "fast_energy", "kinetic", "add_work"]
 
 
 @njit(cache=True)
-def energy_quadrature(ph, sgn, y0, tau, uc, slope, damp, nodes, weights, work):
+def energy_quadrature(ph, Vvel, sgn, y0, tau, uc, slope, damp, nodes, weights, work):
     """∫ input power, ∫ damping power and ∫ |input power| over (0, τ) by 4-point
-    Gauss–Legendre on the exact solution, on panels short enough that the fastest mode
+    Gauss–Legendre on the exact solution (``Vvel``: the velocity rows of V), on panels short enough that the fastest mode
     turns by at most ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
     lam = ph.lam
     lam_max = 0.0
@@ -45,19 +45,17 @@ def energy_quadrature(ph, sgn, y0, tau, uc, slope, damp, nodes, weights, work):
             w_abs += 0.5 * width * weights[g] * abs(pin)
             pd = 0.0
             for i in range(1, nv):
-                v = dot_re(ph.Vvel[i], work)
+                v = dot_re(Vvel[i], work)
                 pd += damp[i] * v * v
             w_d += 0.5 * width * weights[g] * pd
     return w_in, w_d, w_abs
 
 
 @njit(cache=True)
-def fast_energy(ph, GT, GW, sgn, y, u0, u1, h, damp, work):
+def fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, damp, work):
     """∫ input power, ∫ damping power and ∫ |input power| over one nominal step, at
-    precomputed quadrature nodes (times GT, weights GW; ``ph.EN, A0, A1, AC`` the step
-    to them)."""
-    EN, A0, A1, AC = ph.EN, ph.A0, ph.A1, ph.AC
-    power_row, Vvel = ph.rows[OUT_POWER], ph.Vvel
+    precomputed quadrature nodes (times GT, weights GW; ``EN, A0, A1, AC`` the step to
+    them, ``power_row`` the OUT_POWER row, ``Vvel`` the velocity rows of V)."""
     w_in = 0.0
     w_abs = 0.0
     w_d = 0.0
@@ -77,7 +75,7 @@ def fast_energy(ph, GT, GW, sgn, y, u0, u1, h, damp, work):
     return w_in, w_d, w_abs
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def add_work(acc, w):
     """acc[WORK_INPUT, WORK_DAMPING, WORK_GROSS] += the three integrals ``w`` of a (sub)step."""
     acc[WORK_INPUT] += w[0]

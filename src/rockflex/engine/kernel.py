@@ -14,19 +14,25 @@
 
 The energy balance, the peaks and the counters are accumulated by one helper each
 (:func:`~rockflex.engine.energy.add_work`, :func:`update_peaks`, ``counts[COUNT_*]``).
+
+The named steps are compiled into :func:`run` (``inline="always"``): numba increfs every
+array of a record on entry to a function, which a separate function per step would pay
+on every sample. The numerics they call (:mod:`.propagation`, :mod:`.guards`,
+:mod:`.energy`) are functions of their own, taking the few arrays they read.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-from ..model.hybrid import OUT_MO, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, REST, ROCK
+from ..model.hybrid import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, REST, ROCK
 from .energy import add_work, energy_quadrature, fast_energy
 from .events import EVENTS_FULL, GUARD_IMPACT, GUARD_OVERTURN, GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT, OK
 from .guards import bounce_return, first_crossing, guard, hermite_may_cross
 from .propagation import advance, dot_re, fast_step_outputs, flush_tiny_parts, to_state
 from .records import (
     COUNT_GENERAL,
+    FastView,
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
@@ -39,7 +45,7 @@ from .records import (
 )
 from .resets import come_to_rest, impact, lift_off, overturn, rest_moment, undo_uplift, uplift_pivot
 
-__all__ = ["run", "phase_view", "is_nominal", "fast_step", "fast_rest_outputs", "fast_rock_outputs",
+__all__ = ["run", "phase_views", "is_nominal", "fast_step", "fast_rest_outputs", "fast_rock_outputs",
            "next_event", "next_uplift", "next_rocking_event", "finish_substep", "advance_to_event",
            "update_peaks", "record_sample", "outcome", "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL",
            "EVENT_RESERVE"]
@@ -57,11 +63,12 @@ EVENT_RESERVE = 3
 
 
 @njit(cache=True)
-def run(time, accel, phases, contact, step, buffers):
+def run(time, accel, phases, contact, inertia, step, buffers):
     """Integrate one record.
 
     time, accel : (samples,) [s], [m/s²]; the ground acceleration is linear between samples
-    phases : :class:`~rockflex.model.hybrid.Phases`; contact : :class:`~rockflex.engine.records.Contact`
+    phases : :class:`~rockflex.model.hybrid.Phases`; contact : :class:`~rockflex.engine.records.Contact`;
+        inertia : :class:`~rockflex.engine.records.Inertia`
     step : :class:`~rockflex.engine.records.Step` of the nominal step length ``step.h``
     buffers : :class:`~rockflex.engine.records.Buffers`, filled with the series (when
         ``store``) and the events (``event_*``; y at each sample, the pivot s, 0 at rest)
@@ -98,7 +105,7 @@ def run(time, accel, phases, contact, step, buffers):
     # the phase's live arrays, taken only when the phase changes (taking a view costs
     # reference counting: too much for every step)
     p = phase
-    ph = phase_view(phases, step, zero, nk, p)
+    ph, fv = phase_views(phases, step, zero, nk, p)
     th1 = roof1 = vb1 = 0.0            # outputs at the end of a fast step
     for j in range(time.size - 1):
         t0 = time[j]
@@ -112,10 +119,11 @@ def run(time, accel, phases, contact, step, buffers):
         while True:
             if phase != p:
                 p = phase
-                ph = phase_view(phases, step, zero, nk, p)
-            if tc == 0.0 and nominal and ph.fastable and not fresh:
-                fast, armed, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, step, buffers.energy, p, sgn, armed,
-                                                                g_prev, r_prev, y, ynew, work, u0, u1, h, slope, acc)
+                ph, fv = phase_views(phases, step, zero, nk, p)
+            if tc == 0.0 and nominal and fv.fastable and not fresh:
+                fast, armed, g1, r1, th1, roof1, vb1 = fast_step(ph, fv, contact, inertia, step, buffers.energy, p,
+                                                                sgn, armed, g_prev, r_prev, y, ynew, work,
+                                                                u0, u1, h, slope, acc)
                 if fast:
                     g_prev, r_prev = g1, r1
                     break
@@ -132,12 +140,12 @@ def run(time, accel, phases, contact, step, buffers):
                 phase, sgn, fresh, armed = REST, 0.0, False, False
                 continue
             if t_ev < 0.0:
-                g_prev, r_prev = finish_substep(ph, contact, step, buffers.energy, p, sgn, y, ynew, work,
-                                                tau, uc, slope, u1, acc)
+                g_prev, r_prev = finish_substep(ph, fv, contact, inertia, step, buffers.energy, p, sgn,
+                                                y, ynew, work, tau, uc, slope, u1, acc)
                 fresh = False
                 break
             # ---- advance to the event and apply its reset -----------------------------
-            advance_to_event(ph, phases, contact, step, buffers.energy, p, sgn, y, ynew, work, x,
+            advance_to_event(ph, fv, phases, inertia, step, buffers.energy, p, sgn, y, ynew, work, x,
                              t_ev, uc, slope, at_event, acc)
             tc += t_ev
             te = t0 + tc
@@ -154,7 +162,7 @@ def run(time, accel, phases, contact, step, buffers):
             if g_ev == GUARD_OVERTURN:
                 n_ev = overturn(contact, buffers, n_ev, te, sgn, x)
                 return outcome(OK, n_ev, done, peaks, counts, True, acc, x)
-            to_rest, n_ev = impact(ph, phases, contact, buffers, counts, n_ev, te, ue, sgn, x, y, acc)
+            to_rest, n_ev = impact(ph, phases, contact, inertia, buffers, counts, n_ev, te, ue, sgn, x, y, acc)
             if not to_rest:
                 phase, sgn, fresh, lifted = ROCK, -sgn, True, False
                 continue
@@ -170,59 +178,63 @@ def run(time, accel, phases, contact, step, buffers):
     return outcome(OK, n_ev, done, peaks, counts, False, acc, x)
 
 
-@njit(cache=True)
-def phase_view(phases, step, zero, nk, p):
-    """The :class:`~rockflex.engine.records.PhaseView` of phase p: the first ``sizes[p]``
-    entries of its arrays and of its nominal step (``zero``: the rest phase's γ)."""
+@njit(cache=True, inline="always")
+def phase_views(phases, step, zero, nk, p):
+    """The :class:`~rockflex.engine.records.PhaseView` and :class:`~rockflex.engine.records.FastView`
+    of phase p: the first ``sizes[p]`` entries of its arrays and of its nominal step
+    (``zero``: the rest phase's γ)."""
     m = phases.sizes[p]
     gam = phases.gam_rock[:m] if p == ROCK else zero[:m]
     Z = phases.Z_rock if p == ROCK else phases.Z_rest
-    return PhaseView(phases.outputs[p, :, :m], phases.lam[p, :m], phases.beta[p, :m], gam, Z,
-                     Z.shape[0] == 0,                  # a dense phase takes the general path
-                     step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m],
-                     step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m],
-                     phases.V[p, nk:, :m], phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
+    ph = PhaseView(phases.outputs[p, :, :m], phases.lam[p, :m], phases.beta[p, :m], gam, Z)
+    fv = FastView(Z.shape[0] == 0,                     # a dense phase takes the general path
+                  step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m],
+                  step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m],
+                  phases.V[p, nk:, :m], phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
+    return ph, fv
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def is_nominal(h, h0, t1):
     """Is a step of length h ending at t1 [s] the nominal one h0, to the precision of the
     time stamps themselves?"""
     return abs(h - h0) <= NOMINAL_RTOL * h0 + STAMP_ULPS * abs(t1)
 
 
-@njit(cache=True)
-def fast_step(ph, c, step, energy, p, sgn, armed, g_prev, r_prev, y, ynew, work, u0, u1, h, slope, acc):
+@njit(cache=True, inline="always")
+def fast_step(ph, fv, c, inertia, step, energy, p, sgn, armed, g_prev, r_prev, y, ynew, work, u0, u1, h, slope,
+              acc):
     """A whole nominal step by the precomputed coefficients (ynew ← the state after it),
     accepted (y ← ynew, the step's work added to ``acc``) when no guard can have fired in
     it. Returns (accepted, armed, the guarded output and its rate at the end (to carry to
     the next step), θ, roof displacement and base shear at the end)."""
     if p == REST:
-        suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(ph, c, armed, sgn, g_prev, r_prev, y, ynew,
+        suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(ph, fv, c, armed, sgn, g_prev, r_prev, y, ynew,
                                                                u0, u1, h, slope)
         th1 = 0.0
     else:
-        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(ph, c, sgn, g_prev, r_prev, y, ynew, u0, u1, h)
+        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(ph, fv, c, sgn, g_prev, r_prev, y, ynew, u0, u1, h)
         th1 = g1
     if suspect:
         return False, armed, g_prev, r_prev, th1, roof1, vb1
     if energy:
-        add_work(acc, fast_energy(ph, step.GT, step.GW, sgn, y, u0, u1, h, c.damping, work))
+        add_work(acc, fast_energy(fv.EN, fv.A0, fv.A1, fv.AC, step.GT, step.GW, sgn, y, u0, u1, h,
+                                  ph.rows[OUT_POWER], fv.Vvel, inertia.damping, work))
     for i in range(ph.lam.size):
         y[i] = ynew[i]
     return True, armed, g1, r1, th1, roof1, vb1
 
 
-@njit(cache=True)
-def fast_rest_outputs(ph, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, slope):
+@njit(cache=True, inline="always")
+def fast_rest_outputs(ph, fv, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, slope):
     """The nominal step at rest: (suspect: an uplift guard may have fired, armed, M_o and
     Ṁ_o, roof displacement, base shear at the end). Disarmed uplift guards re-arm once
     both are below zero at a step's end."""
-    mo1, dmo1, roof1, vb1 = fast_step_outputs(ph.E, ph.C0, ph.C1, ph.CC, sgn, y, u0, u1, ynew,
-                                              ph.rows[OUT_MO], ph.mo_rate, ph.rows[OUT_ROOF],
+    mo1, dmo1, roof1, vb1 = fast_step_outputs(fv.E, fv.C0, fv.C1, fv.CC, sgn, y, u0, u1, ynew,
+                                              ph.rows[OUT_MO], fv.mo_rate, ph.rows[OUT_ROOF],
                                               ph.rows[OUT_SHEAR])
     mo1 += c.mo_ground * u1
-    dmo1 += ph.mo_rate_beta * u1 + c.mo_ground * slope
+    dmo1 += fv.mo_rate_beta * u1 + c.mo_ground * slope
     m_r = c.m_r
     suspect = False
     if armed:
@@ -234,11 +246,11 @@ def fast_rest_outputs(ph, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, 
     return suspect, armed, mo1, dmo1, roof1, vb1
 
 
-@njit(cache=True)
-def fast_rock_outputs(ph, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
+@njit(cache=True, inline="always")
+def fast_rock_outputs(ph, fv, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
     """The nominal step rocking: (suspect: the impact or overturning guard may have fired,
     θ, θ̇, roof displacement, base shear at the end)."""
-    th1, thd1, roof1, vb1 = fast_step_outputs(ph.E, ph.C0, ph.C1, ph.CC, sgn, y, u0, u1, ynew,
+    th1, thd1, roof1, vb1 = fast_step_outputs(fv.E, fv.C0, fv.C1, fv.CC, sgn, y, u0, u1, ynew,
                                               ph.rows[OUT_THETA], ph.rows[OUT_THETA_DOT],
                                               ph.rows[OUT_ROOF], ph.rows[OUT_SHEAR])
     theta_ov = c.theta_ov
@@ -249,7 +261,7 @@ def fast_rock_outputs(ph, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
     return suspect, th1, thd1, roof1, vb1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_event(ph, c, p, sgn, fresh, lifted, armed, y, ynew, work, tau, uc, slope, u1):
     """The general path from y over (0, τ]: ynew ← the state at τ (or at the event when
     the third value is True) and the earliest guard crossing. Returns (event time in the
@@ -261,7 +273,7 @@ def next_event(ph, c, p, sgn, fresh, lifted, armed, y, ynew, work, tau, uc, slop
     return t_ev, g_ev, at_event, armed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_uplift(ph, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     """At rest: the earliest crossing of the armed uplift guards, (time or −1, Guard or
     −1, armed). Disarmed guards (after a graze) re-arm once both are below zero at the
@@ -281,7 +293,7 @@ def next_uplift(ph, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     return t_ev, g_ev, armed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_rocking_event(ph, c, sgn, fresh, lifted, y, ynew, work, tau, uc, slope, u1):
     """Rocking: the earliest crossing of the impact and overturning guards, (time or −1,
     Guard or −1, ynew at the event). A rocking phase started by an impact (``fresh`` and
@@ -311,33 +323,36 @@ def next_rocking_event(ph, c, sgn, fresh, lifted, y, ynew, work, tau, uc, slope,
     return t_ev, g_ev, False
 
 
-@njit(cache=True)
-def finish_substep(ph, c, step, energy, p, sgn, y, ynew, work, tau, uc, slope, u1, acc):
+@njit(cache=True, inline="always")
+def finish_substep(ph, fv, c, inertia, step, energy, p, sgn, y, ynew, work, tau, uc, slope, u1, acc):
     """A (sub)step to the end of the step without event: its work added to ``acc``,
     y ← ynew. Returns the guarded output and its rate at the end (M_o, Ṁ_o at rest; θ, θ̇
     rocking), to carry to the next step's fast path."""
     if energy:
-        add_work(acc, energy_quadrature(ph, sgn, y, tau, uc, slope, c.damping, step.nodes, step.weights, work))
+        add_work(acc, energy_quadrature(ph, fv.Vvel, sgn, y, tau, uc, slope, inertia.damping, step.nodes,
+                                        step.weights, work))
     for i in range(ph.lam.size):
         y[i] = ynew[i]
     if p == REST:
         mo = guard(GUARD_UPLIFT_LEFT, ph, c, sgn, y, u1) + c.m_r
-        return mo, dot_re(ph.mo_rate, y) + ph.mo_rate_beta * u1 + c.mo_ground * slope
+        return mo, dot_re(fv.mo_rate, y) + fv.mo_rate_beta * u1 + c.mo_ground * slope
     return dot_re(ph.rows[OUT_THETA], y), dot_re(ph.rows[OUT_THETA_DOT], y)
 
 
-@njit(cache=True)
-def advance_to_event(ph, phases, c, step, energy, p, sgn, y, ynew, work, x, t_ev, uc, slope, at_event, acc):
+@njit(cache=True, inline="always")
+def advance_to_event(ph, fv, phases, inertia, step, energy, p, sgn, y, ynew, work, x, t_ev, uc, slope, at_event,
+                     acc):
     """The (sub)step to its event at t_ev: its work added to ``acc``, ynew ← the state at
     the event (unless it is there already, ``at_event``) and x ← its real state."""
     if energy:
-        add_work(acc, energy_quadrature(ph, sgn, y, t_ev, uc, slope, c.damping, step.nodes, step.weights, work))
+        add_work(acc, energy_quadrature(ph, fv.Vvel, sgn, y, t_ev, uc, slope, inertia.damping, step.nodes,
+                                        step.weights, work))
     if not at_event:
         advance(ph, sgn, y, t_ev, uc, slope, ynew)
     to_state(phases.V[p], ynew, x)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def update_peaks(peaks, th, roof, vb):
     """peaks ← max(peaks, |θ|, |u_N|, |V_b|) (PEAK_THETA, PEAK_ROOF, PEAK_SHEAR)."""
     if abs(th) > peaks[PEAK_THETA]:
@@ -348,7 +363,7 @@ def update_peaks(peaks, th, roof, vb):
         peaks[PEAK_SHEAR] = abs(vb)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record_sample(ph, buffers, peaks, p, sgn, y, j, fast, th1, roof1, vb1):
     """Sample j+1 reached in phase p with coordinates y: the peaks (from the fast step's
     outputs ``th1, roof1, vb1`` when it came by the fast path), a periodic flush of
@@ -368,7 +383,7 @@ def record_sample(ph, buffers, peaks, p, sgn, y, j, fast, th1, roof1, vb1):
     return j + 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def outcome(status, n_ev, done, peaks, counts, overturned, acc, x):
     """The :class:`~rockflex.engine.records.Outcome` of a run."""
     return Outcome(status, n_ev, done, peaks, counts, overturned, acc[WORK_INPUT], acc[WORK_DAMPING],

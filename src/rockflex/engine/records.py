@@ -4,10 +4,12 @@ numba compiles a namedtuple argument into a struct of its fields, so a record co
 kernel nothing over positional arguments; it gives its arrays one name each.
 
 - :class:`~rockflex.model.hybrid.Phases` (from the model): both phases in their eigenbasis;
-- :class:`Contact`: the floats (and small arrays) of the guards and the impact resets;
+- :class:`Contact`: the floats of the guards and the impact resets;
+- :class:`Inertia`: the rocking-phase M, the damping and the VVEL lever;
 - :class:`Step`: the coefficients of one nominal step and the energy quadrature;
 - :class:`Buffers`: what a run fills (time series, events) and whether it balances energy;
-- :class:`PhaseView`: the live part of one phase, built inside the kernel at a phase change;
+- :class:`PhaseView`, :class:`FastView`: the live part of one phase, taken inside the kernel
+  at a phase change (what the guards read, and what the fast path and energy read);
 - :class:`Outcome`: what :func:`~rockflex.engine.kernel.run` returns.
 
 The kernel's small accumulator arrays are indexed by the named constants below.
@@ -20,7 +22,8 @@ import numpy as np
 
 from ..model.hybrid import HybridSystem, Phases
 
-__all__ = ["Phases", "Contact", "Step", "Buffers", "PhaseView", "Outcome", "contact_record",
+__all__ = ["Phases", "Contact", "Inertia", "Step", "Buffers", "PhaseView", "FastView", "Outcome",
+           "contact_record", "inertia_record",
            "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS",
            "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
 
@@ -33,7 +36,8 @@ WORK_INPUT, WORK_DAMPING, WORK_GROSS, WORK_IMPACT_LOSS = 0, 1, 2, 3
 
 
 class Contact(NamedTuple):
-    """The numbers of the guards and of the impact resets (SI units)."""
+    """The numbers of the guards and of the impact resets (SI units; floats only, so a
+    record that costs no reference counting where the guards pass it on)."""
 
     mo_ground: float         # the ü_g term of M_o [N·m per m/s²]
     m_r: float               # resisting moment M_r [N·m] (uplift at |M_o| > M_r)
@@ -41,11 +45,16 @@ class Contact(NamedTuple):
     modes: int               # k retained modes: x = [θ, q_1…q_k, θ̇, q̇_1…q̇_k]
     impact: int              # the ImpactRule (VVEL or RESTITUTION)
     restitution: float       # r of the podium's impact (Eq 21)
-    lever: np.ndarray        # (k,) VVEL: q̇ += lever θ̇ (Eq 18)
     rest_velocity: float     # a podium rests after an impact leaving |θ̇| below this [rad/s]
     rest_amplitude: float    # ... or whose rebound would rise less than this [rad]
-    mass: np.ndarray         # (k+1, k+1) rocking-phase M (kinetic energy of the impact loss)
-    damping: np.ndarray      # (k+1,) diagonal of the rocking-phase C (damping power)
+
+
+class Inertia(NamedTuple):
+    """The rocking-phase matrices the resets and the energy balance read."""
+
+    mass: np.ndarray         # (k+1, k+1) M: the kinetic energy lost at impacts
+    damping: np.ndarray      # (k+1,) the diagonal of C: the damping power
+    lever: np.ndarray        # (k,) VVEL: q̇ += lever θ̇ (Eq 18)
 
 
 class Step(NamedTuple):
@@ -86,15 +95,21 @@ class Buffers(NamedTuple):
 
 
 class PhaseView(NamedTuple):
-    """The live entries (the first ``sizes[p]``) of one phase's arrays, and its nominal step."""
+    """The live entries (the first ``sizes[p]``) of one phase's arrays: what advancing
+    it and its guards read (:mod:`~rockflex.engine.propagation`, :mod:`~rockflex.engine.guards`)."""
 
-    rows: np.ndarray         # (6, m') output rows
+    rows: np.ndarray         # (6, m') output rows (OutputRow)
     lam: np.ndarray          # (m',) eigenvalues
     beta: np.ndarray         # (m',) ü_g weights
     gam: np.ndarray          # (m',) pivot weights (zero at rest)
     Z: np.ndarray            # augmented matrix of a dense phase, or (0, 0)
-    fastable: bool           # not dense: the nominal step may take the fast path
-    E: np.ndarray            # (m',) the nominal step
+
+
+class FastView(NamedTuple):
+    """The same phase's nominal step and the rows the fast path and the energy balance read."""
+
+    fastable: bool           # not dense: a nominal step may take the fast path
+    E: np.ndarray            # (m',) the nominal step, y ← E y + C0 u_0 + C1 u_1 + s CC
     C0: np.ndarray
     C1: np.ndarray
     CC: np.ndarray
@@ -126,7 +141,12 @@ class Outcome(NamedTuple):
 def contact_record(hs: HybridSystem) -> Contact:
     """The :class:`Contact` record of a :class:`~rockflex.model.hybrid.HybridSystem`."""
     return Contact(float(hs.mo_ground), hs.resisting_moment, hs.overturning_angle, hs.modes, int(hs.impact),
-                   hs.restitution, hs.lever, float(hs.rest_velocity), hs.rest_amplitude, hs.M, hs.damping_diag)
+                   hs.restitution, float(hs.rest_velocity), hs.rest_amplitude)
+
+
+def inertia_record(hs: HybridSystem) -> Inertia:
+    """The :class:`Inertia` record of a :class:`~rockflex.model.hybrid.HybridSystem`."""
+    return Inertia(hs.M, hs.damping_diag, hs.lever)
 
 
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool) -> Buffers:

@@ -5,6 +5,9 @@ event and leaves the modal coordinates ``y`` of the phase that follows: an uplif
 rocking (``θ = θ̇ = 0``); an impact applies the model's :class:`~rockflex.model.hybrid.ImpactRule`
 (VVEL, Eq 18, or restitution, Eq 21) and either rocks on about the other pivot or comes
 to rest; a graze (an uplift whose rocking never takes θ off zero) is undone.
+
+These are steps of :func:`rockflex.engine.kernel.run` and compiled into it
+(``inline="always"``: a call would cost reference counting of every array of its records).
 """
 from __future__ import annotations
 
@@ -20,7 +23,7 @@ __all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn"
            "rest_moment"]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record_event(buffers, n_ev, t, kind, pivot, x):
     """Append an event (time t [s], EventKind, pivot, and the state x when the series is
     kept) to the buffers; returns the new number of events."""
@@ -32,14 +35,14 @@ def record_event(buffers, n_ev, t, kind, pivot, x):
     return n_ev + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def uplift_pivot(g_ev):
     """The pivot of the rocking that an uplift guard starts: about the left pivot when
     M_o > 0 (GUARD_UPLIFT_LEFT), the right one when M_o < 0."""
     return -1.0 if g_ev == GUARD_UPLIFT_LEFT else 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lift_off(phases, buffers, counts, n_ev, t, sgn, x, y, nk):
     """Uplift at time t about pivot ``sgn``: θ = θ̇ = 0, the uplift counted and recorded,
     y ← the rocking phase's coordinates of x. Returns the number of events."""
@@ -51,7 +54,7 @@ def lift_off(phases, buffers, counts, n_ev, t, sgn, x, y, nk):
     return n_ev
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def undo_uplift(phases, counts, n_ev, x, y):
     """An uplift whose rocking never took θ off zero was a graze: it did not happen
     (DESIGN.md §1 note 12). Its count and record are withdrawn and y ← the rest phase's
@@ -62,15 +65,15 @@ def undo_uplift(phases, counts, n_ev, x, y):
     return n_ev - 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def overturn(c, buffers, n_ev, t, sgn, x):
     """Overturning at time t: θ = s θ_ov, recorded. Returns the number of events."""
     x[0] = sgn * c.theta_ov
     return record_event(buffers, n_ev, t, EV_OVERTURN, sgn, x)
 
 
-@njit(cache=True)
-def impact(ph, phases, c, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
+@njit(cache=True, inline="always")
+def impact(ph, phases, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
     """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
     and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
     ``q̇ += lever θ̇``, ``θ̇ = 0``, rest. Restitution (Eq 21): ``θ̇ ← r θ̇`` about the other
@@ -82,13 +85,13 @@ def impact(ph, phases, c, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
     y holds the rocking phase's coordinates of x."""
     nk = c.modes + 1
     counts[COUNT_IMPACTS] += 1
-    ke_before = kinetic(x, c.mass, nk)
+    ke_before = kinetic(x, inertia.mass, nk)
     thd = x[nk]
     x[0] = 0.0
     n_ev = record_event(buffers, n_ev, t, EV_IMPACT, sgn, x)
     if c.impact == VVEL:
         for i in range(c.modes):                   # VVEL, Eq 18
-            x[nk + 1 + i] += c.lever[i] * thd
+            x[nk + 1 + i] += inertia.lever[i] * thd
         x[nk] = 0.0
         to_rest = True
     else:
@@ -100,11 +103,11 @@ def impact(ph, phases, c, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
             to_rest = thdd < 0.0 and x[nk] * x[nk] < -2.0 * thdd * c.rest_amplitude
         if to_rest:
             x[nk] = 0.0
-    acc[WORK_IMPACT_LOSS] += ke_before - kinetic(x, c.mass, nk)
+    acc[WORK_IMPACT_LOSS] += ke_before - kinetic(x, inertia.mass, nk)
     return to_rest, n_ev
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def come_to_rest(phases, c, buffers, n_ev, t, x, y):
     """The end of rocking at an impact: a podium's (the end of its Zeno sequence) is
     recorded as a rest event; y ← the rest phase's coordinates of x. Returns the number
@@ -115,7 +118,7 @@ def come_to_rest(phases, c, buffers, n_ev, t, x, y):
     return n_ev
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rest_moment(phases, c, y, u):
     """M_o at rest in the state y with ground acceleration u."""
     return dot_re(phases.outputs[REST][OUT_MO], y) + c.mo_ground * u
