@@ -75,7 +75,7 @@ def fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, damp
     return w_in, w_d, w_abs
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def add_work(acc, w):
     """acc[WORK_INPUT, WORK_DAMPING, WORK_GROSS] += the three integrals ``w`` of a (sub)step."""
     acc[WORK_INPUT] += w[0]

@@ -126,7 +126,7 @@ def first_crossing(gk, ph, c, sgn, y0, tau, uc, slope, g_end, fresh, work):
     return interior_crossing(gk, ph, c, sgn, y0, tau, uc, slope, g0, g_end, work)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work):
     """The first upward crossing in (0, τ] of a guard that starts at zero (or at round-off
     above it), or −1: find a point where it is clearly negative, then march forward to
@@ -161,7 +161,7 @@ def crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work):
     return -1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def interior_crossing(gk, ph, c, sgn, y0, tau, uc, slope, g0, g_end, work):
     """The crossing of a guard that is ≤ 0 at both ends of (0, τ] through an interior
     maximum, or −1: only when it rises at the start, falls at the end and the cubic

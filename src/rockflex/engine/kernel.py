@@ -32,7 +32,8 @@ from .guards import bounce_return, first_crossing, guard, hermite_may_cross
 from .propagation import advance, dot_re, fast_step_outputs, flush_tiny_parts, to_state
 from .records import (
     COUNT_GENERAL,
-    FastView,
+    EnergyView,
+    NominalView,
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
@@ -43,7 +44,7 @@ from .records import (
     Outcome,
     PhaseView,
 )
-from .resets import come_to_rest, impact, lift_off, overturn, rest_moment, undo_uplift, uplift_pivot
+from .resets import come_to_rest, impact, lift_off, overturn, undo_uplift, uplift_pivot
 
 __all__ = ["run", "phase_views", "is_nominal", "fast_step", "fast_rest_outputs", "fast_rock_outputs",
            "next_event", "next_uplift", "next_rocking_event", "finish_substep", "advance_to_event",
@@ -71,7 +72,7 @@ def run(time, accel, phases, contact, inertia, step, buffers):
         inertia : :class:`~rockflex.engine.records.Inertia`
     step : :class:`~rockflex.engine.records.Step` of the nominal step length ``step.h``
     buffers : :class:`~rockflex.engine.records.Buffers`, filled with the series (when
-        ``store``) and the events (``event_*``; y at each sample, the pivot s, 0 at rest)
+        ``store``: y at each sample and the pivot s, 0 at rest) and the events
 
     Returns an :class:`~rockflex.engine.records.Outcome`: its status is EVENTS_FULL
     when the event buffers are too short (run again with longer ones), else OK.
@@ -97,16 +98,15 @@ def run(time, accel, phases, contact, inertia, step, buffers):
     r_prev = 0.0
     if abs(g_prev) > contact.m_r:      # a record that starts above the threshold
         phase, sgn, fresh, lifted = ROCK, -np.sign(g_prev), True, True
-        n_ev = lift_off(phases, buffers, counts, n_ev, time[0], sgn, x, y, nk)
+        n_ev = lift_off(phases.W[ROCK], buffers, counts, n_ev, time[0], sgn, x, y, nk)
     if buffers.store:
-        buffers.series[0, :] = y
-        buffers.series_pivot[0] = sgn
+        store_sample(buffers.series, buffers.series_pivot, 0, y, sgn)
     done = 1
     # the phase's live arrays, taken only when the phase changes (taking a view costs
     # reference counting: too much for every step)
     p = phase
-    ph, fv = phase_views(phases, step, zero, nk, p)
-    th1 = roof1 = vb1 = 0.0            # outputs at the end of a fast step
+    ph, nv, ev, fastable = phase_views(phases, step, zero, nk, p)
+    th1 = roof1 = vb1 = 0.0            # θ, roof displacement, base shear at the end of the step
     for j in range(time.size - 1):
         t0 = time[j]
         h = time[j + 1] - t0
@@ -119,13 +119,23 @@ def run(time, accel, phases, contact, inertia, step, buffers):
         while True:
             if phase != p:
                 p = phase
-                ph, fv = phase_views(phases, step, zero, nk, p)
-            if tc == 0.0 and nominal and fv.fastable and not fresh:
-                fast, armed, g1, r1, th1, roof1, vb1 = fast_step(ph, fv, contact, inertia, step, buffers.energy, p,
-                                                                sgn, armed, g_prev, r_prev, y, ynew, work,
-                                                                u0, u1, h, slope, acc)
-                if fast:
+                ph, nv, ev, fastable = phase_views(phases, step, zero, nk, p)
+            if tc == 0.0 and nominal and fastable and not fresh:
+                if p == REST:
+                    suspect, armed, g1, r1, roof1, vb1 = fast_rest_step(nv, ph.rows, contact, armed, sgn, g_prev,
+                                                                        r_prev, y, ynew, u0, u1, h, slope)
+                    th1 = 0.0
+                else:
+                    suspect, g1, r1, roof1, vb1 = fast_rock_step(nv, ph.rows, contact, sgn, g_prev, r_prev,
+                                                                 y, ynew, u0, u1, h)
+                    th1 = g1
+                if not suspect:
+                    if buffers.energy:
+                        add_work(acc, fast_energy(ev.EN, ev.A0, ev.A1, ev.AC, step.GT, step.GW, sgn, y, u0, u1, h,
+                                                  ph.rows[OUT_POWER], ev.Vvel, inertia.damping, work))
+                    accept(y, ynew)
                     g_prev, r_prev = g1, r1
+                    fast = True
                     break
             # ---- general path: from tc to the end of the step, guards located --------
             counts[COUNT_GENERAL] += 1
@@ -136,17 +146,22 @@ def run(time, accel, phases, contact, inertia, step, buffers):
             if p == ROCK and fresh and lifted and g_ev < 0 and sgn * dot_re(ph.rows[OUT_THETA], ynew) <= 0.0:
                 # an uplift whose rocking never takes θ off zero was a graze: it did not
                 # happen (DESIGN.md §1 note 12); wait for M_o to fall back first
-                n_ev = undo_uplift(phases, counts, n_ev, x, y)
+                n_ev = undo_uplift(phases.V[ROCK], phases.W[REST], counts, n_ev, x, y)
                 phase, sgn, fresh, armed = REST, 0.0, False, False
                 continue
+            t_end = tau if t_ev < 0.0 else t_ev
+            if buffers.energy:
+                add_work(acc, energy_quadrature(ph, ev.Vvel, sgn, y, t_end, uc, slope, inertia.damping, step.nodes,
+                                                step.weights, work))
             if t_ev < 0.0:
-                g_prev, r_prev = finish_substep(ph, fv, contact, inertia, step, buffers.energy, p, sgn,
-                                                y, ynew, work, tau, uc, slope, u1, acc)
+                accept(y, ynew)
+                g_prev, r_prev = carried_guard(ph, nv, contact, p, sgn, y, u1, slope)
                 fresh = False
                 break
             # ---- advance to the event and apply its reset -----------------------------
-            advance_to_event(ph, fv, phases, inertia, step, buffers.energy, p, sgn, y, ynew, work, x,
-                             t_ev, uc, slope, at_event, acc)
+            if not at_event:
+                advance(ph, sgn, y, t_ev, uc, slope, ynew)
+            to_state(phases.V[p], ynew, x)
             tc += t_ev
             te = t0 + tc
             fresh = False
@@ -157,84 +172,69 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                 return outcome(EVENTS_FULL, n_ev, done, peaks, counts, False, acc, x)
             if g_ev == GUARD_UPLIFT_LEFT or g_ev == GUARD_UPLIFT_RIGHT:
                 phase, sgn, fresh, lifted = ROCK, uplift_pivot(g_ev), True, True
-                n_ev = lift_off(phases, buffers, counts, n_ev, te, sgn, x, y, nk)
+                n_ev = lift_off(phases.W[ROCK], buffers, counts, n_ev, te, sgn, x, y, nk)
                 continue
             if g_ev == GUARD_OVERTURN:
                 n_ev = overturn(contact, buffers, n_ev, te, sgn, x)
                 return outcome(OK, n_ev, done, peaks, counts, True, acc, x)
-            to_rest, n_ev = impact(ph, phases, contact, inertia, buffers, counts, n_ev, te, ue, sgn, x, y, acc)
+            to_rest, n_ev = impact(ph, phases.W[ROCK], contact, inertia, buffers, counts, n_ev, te, ue, sgn,
+                                   x, y, acc)
             if not to_rest:
                 phase, sgn, fresh, lifted = ROCK, -sgn, True, False
                 continue
-            n_ev = come_to_rest(phases, contact, buffers, n_ev, te, x, y)
+            n_ev = come_to_rest(phases.W[REST], contact, buffers, n_ev, te, x, y)
             phase, sgn, armed = REST, 0.0, True
-            mo = rest_moment(phases, contact, y, ue)
+            mo = dot_re(phases.outputs[REST][OUT_MO], y) + contact.mo_ground * ue
             if abs(mo) > contact.m_r:  # it may lift off at once (DESIGN.md §1 note 9)
                 phase, sgn, fresh, lifted = ROCK, -np.sign(mo), True, True
-                n_ev = lift_off(phases, buffers, counts, n_ev, te, sgn, x, y, nk)
+                n_ev = lift_off(phases.W[ROCK], buffers, counts, n_ev, te, sgn, x, y, nk)
         # sample j+1 (the step loop only ends on a sub-step without event: p == phase)
-        done = record_sample(ph, buffers, peaks, p, sgn, y, j, fast, th1, roof1, vb1)
+        if not fast:
+            th1, roof1, vb1 = sample_outputs(ph.rows, p, y)
+        update_peaks(peaks, th1, roof1, vb1)
+        if j & (FLUSH_INTERVAL - 1) == FLUSH_INTERVAL - 1:
+            flush_tiny_parts(y)
+        if buffers.store:
+            store_sample(buffers.series, buffers.series_pivot, j + 1, y, sgn)
+        done = j + 2
     to_state(phases.V[phase], y, x)
     return outcome(OK, n_ev, done, peaks, counts, False, acc, x)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def phase_views(phases, step, zero, nk, p):
-    """The :class:`~rockflex.engine.records.PhaseView` and :class:`~rockflex.engine.records.FastView`
-    of phase p: the first ``sizes[p]`` entries of its arrays and of its nominal step
-    (``zero``: the rest phase's γ)."""
+    """The :class:`~rockflex.engine.records.PhaseView`, :class:`~rockflex.engine.records.NominalView`
+    and :class:`~rockflex.engine.records.EnergyView` of phase p (the first ``sizes[p]``
+    entries of its arrays and of its nominal step; ``zero``: the rest phase's γ), and
+    whether it may take the fast path (not dense)."""
     m = phases.sizes[p]
     gam = phases.gam_rock[:m] if p == ROCK else zero[:m]
     Z = phases.Z_rock if p == ROCK else phases.Z_rest
     ph = PhaseView(phases.outputs[p, :, :m], phases.lam[p, :m], phases.beta[p, :m], gam, Z)
-    fv = FastView(Z.shape[0] == 0,                     # a dense phase takes the general path
-                  step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m],
-                  step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m],
-                  phases.V[p, nk:, :m], phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
-    return ph, fv
+    nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m],
+                     phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
+    ev = EnergyView(step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m],
+                    phases.V[p, nk:, :m])
+    return ph, nv, ev, Z.shape[0] == 0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def is_nominal(h, h0, t1):
     """Is a step of length h ending at t1 [s] the nominal one h0, to the precision of the
     time stamps themselves?"""
     return abs(h - h0) <= NOMINAL_RTOL * h0 + STAMP_ULPS * abs(t1)
 
 
-@njit(cache=True, inline="always")
-def fast_step(ph, fv, c, inertia, step, energy, p, sgn, armed, g_prev, r_prev, y, ynew, work, u0, u1, h, slope,
-              acc):
-    """A whole nominal step by the precomputed coefficients (ynew ← the state after it),
-    accepted (y ← ynew, the step's work added to ``acc``) when no guard can have fired in
-    it. Returns (accepted, armed, the guarded output and its rate at the end (to carry to
-    the next step), θ, roof displacement and base shear at the end)."""
-    if p == REST:
-        suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(ph, fv, c, armed, sgn, g_prev, r_prev, y, ynew,
-                                                               u0, u1, h, slope)
-        th1 = 0.0
-    else:
-        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(ph, fv, c, sgn, g_prev, r_prev, y, ynew, u0, u1, h)
-        th1 = g1
-    if suspect:
-        return False, armed, g_prev, r_prev, th1, roof1, vb1
-    if energy:
-        add_work(acc, fast_energy(fv.EN, fv.A0, fv.A1, fv.AC, step.GT, step.GW, sgn, y, u0, u1, h,
-                                  ph.rows[OUT_POWER], fv.Vvel, inertia.damping, work))
-    for i in range(ph.lam.size):
-        y[i] = ynew[i]
-    return True, armed, g1, r1, th1, roof1, vb1
-
-
-@njit(cache=True, inline="always")
-def fast_rest_outputs(ph, fv, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, slope):
-    """The nominal step at rest: (suspect: an uplift guard may have fired, armed, M_o and
-    Ṁ_o, roof displacement, base shear at the end). Disarmed uplift guards re-arm once
-    both are below zero at a step's end."""
-    mo1, dmo1, roof1, vb1 = fast_step_outputs(fv.E, fv.C0, fv.C1, fv.CC, sgn, y, u0, u1, ynew,
-                                              ph.rows[OUT_MO], fv.mo_rate, ph.rows[OUT_ROOF],
-                                              ph.rows[OUT_SHEAR])
+@njit(cache=True, forceinline=True)
+def fast_rest_step(nv, rows, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, slope):
+    """The nominal step at rest by its precomputed coefficients (ynew ← the state after
+    it): (suspect: an uplift guard may have fired in it, armed, M_o and Ṁ_o, roof
+    displacement, base shear at the end). Disarmed uplift guards re-arm once both are
+    below zero at a step's end."""
+    mo1, dmo1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
+                                              rows[OUT_MO], nv.mo_rate, rows[OUT_ROOF], rows[OUT_SHEAR])
     mo1 += c.mo_ground * u1
-    dmo1 += fv.mo_rate_beta * u1 + c.mo_ground * slope
+    dmo1 += nv.mo_rate_beta * u1 + c.mo_ground * slope
     m_r = c.m_r
     suspect = False
     if armed:
@@ -246,13 +246,14 @@ def fast_rest_outputs(ph, fv, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1,
     return suspect, armed, mo1, dmo1, roof1, vb1
 
 
-@njit(cache=True, inline="always")
-def fast_rock_outputs(ph, fv, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
-    """The nominal step rocking: (suspect: the impact or overturning guard may have fired,
-    θ, θ̇, roof displacement, base shear at the end)."""
-    th1, thd1, roof1, vb1 = fast_step_outputs(fv.E, fv.C0, fv.C1, fv.CC, sgn, y, u0, u1, ynew,
-                                              ph.rows[OUT_THETA], ph.rows[OUT_THETA_DOT],
-                                              ph.rows[OUT_ROOF], ph.rows[OUT_SHEAR])
+@njit(cache=True, forceinline=True)
+def fast_rock_step(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
+    """The nominal step rocking by its precomputed coefficients (ynew ← the state after
+    it): (suspect: the impact or overturning guard may have fired in it, θ, θ̇, roof
+    displacement, base shear at the end)."""
+    th1, thd1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
+                                              rows[OUT_THETA], rows[OUT_THETA_DOT], rows[OUT_ROOF],
+                                              rows[OUT_SHEAR])
     theta_ov = c.theta_ov
     suspect = (-sgn * th1 > 0.0 or sgn * th1 - theta_ov > 0.0
                or hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)
@@ -261,7 +262,24 @@ def fast_rock_outputs(ph, fv, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
     return suspect, th1, thd1, roof1, vb1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
+def accept(y, ynew):
+    """y ← ynew: the (sub)step is taken."""
+    for i in range(y.size):
+        y[i] = ynew[i]
+
+
+@njit(cache=True, forceinline=True)
+def carried_guard(ph, nv, c, p, sgn, y, u, slope):
+    """The guarded output and its rate in the state y at the end of a step (M_o, Ṁ_o at
+    rest; θ, θ̇ rocking), carried to the next step's fast path."""
+    if p == REST:
+        mo = guard(GUARD_UPLIFT_LEFT, ph, c, sgn, y, u) + c.m_r
+        return mo, dot_re(nv.mo_rate, y) + nv.mo_rate_beta * u + c.mo_ground * slope
+    return dot_re(ph.rows[OUT_THETA], y), dot_re(ph.rows[OUT_THETA_DOT], y)
+
+
+@njit(cache=True, forceinline=True)
 def next_event(ph, c, p, sgn, fresh, lifted, armed, y, ynew, work, tau, uc, slope, u1):
     """The general path from y over (0, τ]: ynew ← the state at τ (or at the event when
     the third value is True) and the earliest guard crossing. Returns (event time in the
@@ -273,7 +291,7 @@ def next_event(ph, c, p, sgn, fresh, lifted, armed, y, ynew, work, tau, uc, slop
     return t_ev, g_ev, at_event, armed
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def next_uplift(ph, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     """At rest: the earliest crossing of the armed uplift guards, (time or −1, Guard or
     −1, armed). Disarmed guards (after a graze) re-arm once both are below zero at the
@@ -293,7 +311,7 @@ def next_uplift(ph, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     return t_ev, g_ev, armed
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def next_rocking_event(ph, c, sgn, fresh, lifted, y, ynew, work, tau, uc, slope, u1):
     """Rocking: the earliest crossing of the impact and overturning guards, (time or −1,
     Guard or −1, ynew at the event). A rocking phase started by an impact (``fresh`` and
@@ -323,36 +341,7 @@ def next_rocking_event(ph, c, sgn, fresh, lifted, y, ynew, work, tau, uc, slope,
     return t_ev, g_ev, False
 
 
-@njit(cache=True, inline="always")
-def finish_substep(ph, fv, c, inertia, step, energy, p, sgn, y, ynew, work, tau, uc, slope, u1, acc):
-    """A (sub)step to the end of the step without event: its work added to ``acc``,
-    y ← ynew. Returns the guarded output and its rate at the end (M_o, Ṁ_o at rest; θ, θ̇
-    rocking), to carry to the next step's fast path."""
-    if energy:
-        add_work(acc, energy_quadrature(ph, fv.Vvel, sgn, y, tau, uc, slope, inertia.damping, step.nodes,
-                                        step.weights, work))
-    for i in range(ph.lam.size):
-        y[i] = ynew[i]
-    if p == REST:
-        mo = guard(GUARD_UPLIFT_LEFT, ph, c, sgn, y, u1) + c.m_r
-        return mo, dot_re(fv.mo_rate, y) + fv.mo_rate_beta * u1 + c.mo_ground * slope
-    return dot_re(ph.rows[OUT_THETA], y), dot_re(ph.rows[OUT_THETA_DOT], y)
-
-
-@njit(cache=True, inline="always")
-def advance_to_event(ph, fv, phases, inertia, step, energy, p, sgn, y, ynew, work, x, t_ev, uc, slope, at_event,
-                     acc):
-    """The (sub)step to its event at t_ev: its work added to ``acc``, ynew ← the state at
-    the event (unless it is there already, ``at_event``) and x ← its real state."""
-    if energy:
-        add_work(acc, energy_quadrature(ph, fv.Vvel, sgn, y, t_ev, uc, slope, inertia.damping, step.nodes,
-                                        step.weights, work))
-    if not at_event:
-        advance(ph, sgn, y, t_ev, uc, slope, ynew)
-    to_state(phases.V[p], ynew, x)
-
-
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def update_peaks(peaks, th, roof, vb):
     """peaks ← max(peaks, |θ|, |u_N|, |V_b|) (PEAK_THETA, PEAK_ROOF, PEAK_SHEAR)."""
     if abs(th) > peaks[PEAK_THETA]:
@@ -363,27 +352,20 @@ def update_peaks(peaks, th, roof, vb):
         peaks[PEAK_SHEAR] = abs(vb)
 
 
-@njit(cache=True, inline="always")
-def record_sample(ph, buffers, peaks, p, sgn, y, j, fast, th1, roof1, vb1):
-    """Sample j+1 reached in phase p with coordinates y: the peaks (from the fast step's
-    outputs ``th1, roof1, vb1`` when it came by the fast path), a periodic flush of
-    subnormal parts, the stored series. Returns the number of samples done, j + 2."""
-    if fast:
-        th, roof, vb = th1, roof1, vb1
-    else:
-        th = dot_re(ph.rows[OUT_THETA], y) if p == ROCK else 0.0
-        roof = dot_re(ph.rows[OUT_ROOF], y)
-        vb = dot_re(ph.rows[OUT_SHEAR], y)
-    update_peaks(peaks, th, roof, vb)
-    if j & (FLUSH_INTERVAL - 1) == FLUSH_INTERVAL - 1:
-        flush_tiny_parts(y)
-    if buffers.store:
-        buffers.series[j + 1, :] = y
-        buffers.series_pivot[j + 1] = sgn
-    return j + 2
+@njit(cache=True, forceinline=True)
+def sample_outputs(rows, p, y):
+    """θ, roof displacement and base shear in phase p with coordinates y (θ = 0 at rest)."""
+    return dot_re(rows[OUT_THETA], y) if p == ROCK else 0.0, dot_re(rows[OUT_ROOF], y), dot_re(rows[OUT_SHEAR], y)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
+def store_sample(series, series_pivot, i, y, sgn):
+    """Sample i of the stored series: y and the pivot."""
+    series[i, :] = y
+    series_pivot[i] = sgn
+
+
+@njit(cache=True, forceinline=True)
 def outcome(status, n_ev, done, peaks, counts, overturned, acc, x):
     """The :class:`~rockflex.engine.records.Outcome` of a run."""
     return Outcome(status, n_ev, done, peaks, counts, overturned, acc[WORK_INPUT], acc[WORK_DAMPING],

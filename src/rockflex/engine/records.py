@@ -1,15 +1,18 @@
 """The typed records the kernel takes and returns: namedtuples of arrays and floats.
 
-numba compiles a namedtuple argument into a struct of its fields, so a record costs the
-kernel nothing over positional arguments; it gives its arrays one name each.
+numba compiles a namedtuple into a struct of its fields and gives its arrays one name
+each. A compiled function increfs every array of its arguments on entry (an atomic
+operation each): the records that are passed on in the loop are small, and each holds
+only what its readers read.
 
 - :class:`~rockflex.model.hybrid.Phases` (from the model): both phases in their eigenbasis;
 - :class:`Contact`: the floats of the guards and the impact resets;
 - :class:`Inertia`: the rocking-phase M, the damping and the VVEL lever;
 - :class:`Step`: the coefficients of one nominal step and the energy quadrature;
 - :class:`Buffers`: what a run fills (time series, events) and whether it balances energy;
-- :class:`PhaseView`, :class:`FastView`: the live part of one phase, taken inside the kernel
-  at a phase change (what the guards read, and what the fast path and energy read);
+- :class:`PhaseView`, :class:`NominalView`, :class:`EnergyView`: the live part of one
+  phase, taken inside the kernel at a phase change (what the guards, the fast path and
+  the energy balance read);
 - :class:`Outcome`: what :func:`~rockflex.engine.kernel.run` returns.
 
 The kernel's small accumulator arrays are indexed by the named constants below.
@@ -22,7 +25,7 @@ import numpy as np
 
 from ..model.hybrid import HybridSystem, Phases
 
-__all__ = ["Phases", "Contact", "Inertia", "Step", "Buffers", "PhaseView", "FastView", "Outcome",
+__all__ = ["Phases", "Contact", "Inertia", "Step", "Buffers", "PhaseView", "NominalView", "EnergyView", "Outcome",
            "contact_record", "inertia_record",
            "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS",
            "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
@@ -105,21 +108,27 @@ class PhaseView(NamedTuple):
     Z: np.ndarray            # augmented matrix of a dense phase, or (0, 0)
 
 
-class FastView(NamedTuple):
-    """The same phase's nominal step and the rows the fast path and the energy balance read."""
+class NominalView(NamedTuple):
+    """The same phase's nominal step, ``y ← E y + C0 u_0 + C1 u_1 + s CC``, and the rate of
+    M_o at rest (what the fast path reads)."""
 
-    fastable: bool           # not dense: a nominal step may take the fast path
-    E: np.ndarray            # (m',) the nominal step, y ← E y + C0 u_0 + C1 u_1 + s CC
+    E: np.ndarray            # (m',)
     C0: np.ndarray
     C1: np.ndarray
     CC: np.ndarray
-    EN: np.ndarray           # (G, m') the nominal step to the energy nodes
+    mo_rate: np.ndarray      # (m',) the M_o rate row of the rest phase
+    mo_rate_beta: float      # its ü_g weight
+
+
+class EnergyView(NamedTuple):
+    """The same phase's nominal step to the energy nodes and its velocity rows (what the
+    energy balance reads)."""
+
+    EN: np.ndarray           # (G, m')
     A0: np.ndarray
     A1: np.ndarray
     AC: np.ndarray
     Vvel: np.ndarray         # (k+1, m') velocity rows of V (ż = Re(Vvel y))
-    mo_rate: np.ndarray      # (m',) the M_o rate row of the rest phase
-    mo_rate_beta: float      # its ü_g weight
 
 
 class Outcome(NamedTuple):

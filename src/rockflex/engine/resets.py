@@ -13,17 +13,16 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..model.hybrid import OUT_MO, OUT_THETA_DOT, REST, RESTITUTION, ROCK, VVEL
+from ..model.hybrid import OUT_THETA_DOT, RESTITUTION, VVEL
 from .energy import kinetic
 from .events import EV_IMPACT, EV_OVERTURN, EV_REST, EV_UPLIFT, GUARD_UPLIFT_LEFT
-from .propagation import dot_re, dot_re_rate, to_modal, to_state
+from .propagation import dot_re_rate, to_modal, to_state
 from .records import COUNT_IMPACTS, COUNT_UPLIFTS, WORK_IMPACT_LOSS
 
-__all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn", "impact", "come_to_rest",
-           "rest_moment"]
+__all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn", "impact", "come_to_rest"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def record_event(buffers, n_ev, t, kind, pivot, x):
     """Append an event (time t [s], EventKind, pivot, and the state x when the series is
     kept) to the buffers; returns the new number of events."""
@@ -35,45 +34,46 @@ def record_event(buffers, n_ev, t, kind, pivot, x):
     return n_ev + 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def uplift_pivot(g_ev):
     """The pivot of the rocking that an uplift guard starts: about the left pivot when
     M_o > 0 (GUARD_UPLIFT_LEFT), the right one when M_o < 0."""
     return -1.0 if g_ev == GUARD_UPLIFT_LEFT else 1.0
 
 
-@njit(cache=True, inline="always")
-def lift_off(phases, buffers, counts, n_ev, t, sgn, x, y, nk):
-    """Uplift at time t about pivot ``sgn``: θ = θ̇ = 0, the uplift counted and recorded,
-    y ← the rocking phase's coordinates of x. Returns the number of events."""
+@njit(cache=True, forceinline=True)
+def lift_off(W_rock, buffers, counts, n_ev, t, sgn, x, y, nk):
+    """Uplift at time t about pivot ``sgn``: θ = θ̇ = 0 (θ̇ is ``x[nk]``), the uplift
+    counted and recorded, y ← W_rock x (the rocking phase's coordinates). Returns the
+    number of events."""
     counts[COUNT_UPLIFTS] += 1
     x[0] = 0.0
     x[nk] = 0.0
     n_ev = record_event(buffers, n_ev, t, EV_UPLIFT, sgn, x)
-    to_modal(phases.W[ROCK], x, y)
+    to_modal(W_rock, x, y)
     return n_ev
 
 
-@njit(cache=True, inline="always")
-def undo_uplift(phases, counts, n_ev, x, y):
+@njit(cache=True, forceinline=True)
+def undo_uplift(V_rock, W_rest, counts, n_ev, x, y):
     """An uplift whose rocking never took θ off zero was a graze: it did not happen
     (DESIGN.md §1 note 12). Its count and record are withdrawn and y ← the rest phase's
-    coordinates of the state. Returns the number of events."""
-    to_state(phases.V[ROCK], y, x)
+    coordinates of the state (x = Re(V_rock y), y ← W_rest x). Returns the number of events."""
+    to_state(V_rock, y, x)
     counts[COUNT_UPLIFTS] -= 1
-    to_modal(phases.W[REST], x, y)
+    to_modal(W_rest, x, y)
     return n_ev - 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def overturn(c, buffers, n_ev, t, sgn, x):
     """Overturning at time t: θ = s θ_ov, recorded. Returns the number of events."""
     x[0] = sgn * c.theta_ov
     return record_event(buffers, n_ev, t, EV_OVERTURN, sgn, x)
 
 
-@njit(cache=True, inline="always")
-def impact(ph, phases, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
+@njit(cache=True, forceinline=True)
+def impact(ph, W_rock, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
     """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
     and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
     ``q̇ += lever θ̇``, ``θ̇ = 0``, rest. Restitution (Eq 21): ``θ̇ ← r θ̇`` about the other
@@ -98,7 +98,7 @@ def impact(ph, phases, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc)
         x[nk] = c.restitution * thd                # Eq 21
         to_rest = abs(x[nk]) < c.rest_velocity
         if not to_rest:
-            to_modal(phases.W[ROCK], x, y)
+            to_modal(W_rock, x, y)
             thdd = -sgn * dot_re_rate(ph.rows[OUT_THETA_DOT], ph, -sgn, y, ue)
             to_rest = thdd < 0.0 and x[nk] * x[nk] < -2.0 * thdd * c.rest_amplitude
         if to_rest:
@@ -107,18 +107,12 @@ def impact(ph, phases, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc)
     return to_rest, n_ev
 
 
-@njit(cache=True, inline="always")
-def come_to_rest(phases, c, buffers, n_ev, t, x, y):
+@njit(cache=True, forceinline=True)
+def come_to_rest(W_rest, c, buffers, n_ev, t, x, y):
     """The end of rocking at an impact: a podium's (the end of its Zeno sequence) is
-    recorded as a rest event; y ← the rest phase's coordinates of x. Returns the number
-    of events."""
+    recorded as a rest event; y ← W_rest x (the rest phase's coordinates). Returns the
+    number of events."""
     if c.impact == RESTITUTION:
         n_ev = record_event(buffers, n_ev, t, EV_REST, 0.0, x)
-    to_modal(phases.W[REST], x, y)
+    to_modal(W_rest, x, y)
     return n_ev
-
-
-@njit(cache=True, inline="always")
-def rest_moment(phases, c, y, u):
-    """M_o at rest in the state y with ground acceleration u."""
-    return dot_re(phases.outputs[REST][OUT_MO], y) + c.mo_ground * u
