@@ -278,7 +278,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
             break
         cap *= 4
     n_ev = out.n_events
-    ev_t, ev_k, ev_p, ev_x = buf.event_time, buf.event_kind, buf.event_pivot, buf.event_state
+    ev_t, ev_k, ev_p, ev_x = buf.events
     overturned, w_in, w_d, loss, w_gross, x_end = (out.overturned, out.input_work, out.damping_work,
                                                    out.impact_loss, out.gross_input_work, out.x)
     t_ov = float(ev_t[n_ev - 1]) if overturned else None

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..model.hybrid import OUT_POWER
 from .coefficients import ENERGY_PANEL_ANGLE
 from .propagation import advance, dot_re
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
@@ -19,11 +18,12 @@ __all__ = ["energy_quadrature", "fast_energy", "kinetic", "add_work"]
 
 
 @njit(cache=True)
-def energy_quadrature(ph, Vvel, sgn, y0, tau, uc, slope, damp, nodes, weights, work):
+def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, nodes, weights, work):
     """∫ input power, ∫ damping power and ∫ |input power| over (0, τ) by 4-point
-    Gauss–Legendre on the exact solution (``Vvel``: the velocity rows of V), on panels short enough that the fastest mode
+    Gauss–Legendre on the exact solution (``power_row``: the OUT_POWER row, ``Vvel`` the
+    velocity rows of V), on panels short enough that the fastest mode
     turns by at most ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
-    lam = ph.lam
+    lam = prop.lam
     lam_max = 0.0
     for i in range(lam.size):
         if abs(lam[i]) > lam_max:
@@ -38,9 +38,9 @@ def energy_quadrature(ph, Vvel, sgn, y0, tau, uc, slope, damp, nodes, weights, w
         left = pnl * width
         for g in range(nodes.size):
             t = left + 0.5 * width * (1.0 + nodes[g])
-            advance(ph, sgn, y0, t, uc, slope, work)
+            advance(prop, sgn, y0, t, uc, slope, work)
             u = uc + slope * t
-            pin = -u * dot_re(ph.rows[OUT_POWER], work)
+            pin = -u * dot_re(power_row, work)
             w_in += 0.5 * width * weights[g] * pin
             w_abs += 0.5 * width * weights[g] * abs(pin)
             pd = 0.0

@@ -8,10 +8,11 @@ bracketed root finding to ``TIME_TOLERANCE``. A phase that starts on its own gua
 dip below zero on a geometric grid from the phase start, so that the phase start is
 never taken for a crossing and time always advances.
 
-Every function takes the phase as a :class:`~rockflex.engine.records.PhaseView` ``ph``,
-the numbers of the guards as a :class:`~rockflex.engine.records.Contact` ``c``, the
-pivot ``sgn`` and a state ``y0`` at the start of a (sub)step whose ground acceleration
-starts at ``uc`` with slope ``slope``; ``work`` is scratch space of y's size.
+Every function takes the phase's output rows ``rows`` (6, m) and its
+:class:`~rockflex.engine.records.Propagator` ``prop``, the numbers of the guards as a
+:class:`~rockflex.engine.records.Contact` ``c``, the pivot ``sgn`` and a state ``y0`` at
+the start of a (sub)step whose ground acceleration starts at ``uc`` with slope
+``slope``; ``work`` is scratch space of y's size.
 """
 from __future__ import annotations
 
@@ -32,41 +33,41 @@ INTERIOR_SCAN = 16
 
 
 @njit(cache=True)
-def guard(gk, ph, c, sgn, y, u):
+def guard(gk, rows, c, sgn, y, u):
     """Value of guard ``gk`` in state y with ground acceleration u: uplift left
     ``M_o − M_r``, uplift right ``−M_o − M_r``, impact ``−sθ``, overturn ``sθ − θ_ov``."""
     if gk == GUARD_UPLIFT_LEFT:
-        return dot_re(ph.rows[OUT_MO], y) + c.mo_ground * u - c.m_r
+        return dot_re(rows[OUT_MO], y) + c.mo_ground * u - c.m_r
     if gk == GUARD_UPLIFT_RIGHT:
-        return -(dot_re(ph.rows[OUT_MO], y) + c.mo_ground * u) - c.m_r
-    th = dot_re(ph.rows[OUT_THETA], y)
+        return -(dot_re(rows[OUT_MO], y) + c.mo_ground * u) - c.m_r
+    th = dot_re(rows[OUT_THETA], y)
     if gk == GUARD_IMPACT:
         return -sgn * th
     return sgn * th - c.theta_ov
 
 
 @njit(cache=True)
-def guard_rate(gk, ph, c, sgn, y, u, slope):
+def guard_rate(gk, rows, prop, c, sgn, y, u, slope):
     """Time derivative of guard ``gk`` (ü_g rising at ``slope``)."""
     if gk == GUARD_UPLIFT_LEFT:
-        return dot_re_rate(ph.rows[OUT_MO], ph, sgn, y, u) + c.mo_ground * slope
+        return dot_re_rate(rows[OUT_MO], prop, sgn, y, u) + c.mo_ground * slope
     if gk == GUARD_UPLIFT_RIGHT:
-        return -(dot_re_rate(ph.rows[OUT_MO], ph, sgn, y, u) + c.mo_ground * slope)
-    thd = dot_re_rate(ph.rows[OUT_THETA], ph, sgn, y, u)
+        return -(dot_re_rate(rows[OUT_MO], prop, sgn, y, u) + c.mo_ground * slope)
+    thd = dot_re_rate(rows[OUT_THETA], prop, sgn, y, u)
     if gk == GUARD_IMPACT:
         return -sgn * thd
     return sgn * thd
 
 
 @njit(cache=True)
-def guard_at(gk, ph, c, sgn, y0, tau, uc, slope, work):
+def guard_at(gk, rows, prop, c, sgn, y0, tau, uc, slope, work):
     """Guard ``gk`` a time τ into the (sub)step (``work`` ← the state there)."""
-    advance(ph, sgn, y0, tau, uc, slope, work)
-    return guard(gk, ph, c, sgn, work, uc + slope * tau)
+    advance(prop, sgn, y0, tau, uc, slope, work)
+    return guard(gk, rows, c, sgn, work, uc + slope * tau)
 
 
 @njit(cache=True)
-def locate(gk, ph, c, sgn, y0, uc, slope, lo, glo, hi, ghi, work):
+def locate(gk, rows, prop, c, sgn, y0, uc, slope, lo, glo, hi, ghi, work):
     """Root of a guard bracketed by g(lo) ≤ 0 < g(hi): Newton's method on the exact
     solution, kept inside the bracket (bisection when a Newton step leaves it or
     converges slowly). Returns a time within TIME_TOLERANCE of the crossing at which the
@@ -76,16 +77,16 @@ def locate(gk, ph, c, sgn, y0, uc, slope, lo, glo, hi, ghi, work):
         t = 0.5 * (lo + hi)
     step_old = hi - lo
     for _ in range(100):
-        advance(ph, sgn, y0, t, uc, slope, work)
+        advance(prop, sgn, y0, t, uc, slope, work)
         u = uc + slope * t
-        g = guard(gk, ph, c, sgn, work, u)
+        g = guard(gk, rows, c, sgn, work, u)
         if g > 0.0:
             hi, ghi = t, g
         else:
             lo, glo = t, g
         if hi - lo <= TIME_TOLERANCE:
             break
-        r = guard_rate(gk, ph, c, sgn, work, u, slope)
+        r = guard_rate(gk, rows, prop, c, sgn, work, u, slope)
         tn = t - g / r if r != 0.0 else lo - 1.0
         if r != 0.0 and abs(tn - t) <= 0.25 * TIME_TOLERANCE:
             # Newton has converged: step onto the event side of the crossing
@@ -98,36 +99,36 @@ def locate(gk, ph, c, sgn, y0, uc, slope, lo, glo, hi, ghi, work):
 
 
 @njit(cache=True)
-def predicted_return(ph, c, sgn, y0, uc, slope):
+def predicted_return(rows, prop, c, sgn, y0, uc, slope):
     """``t_r = −2θ̇₀/θ̈₀``, where θ ≈ θ̇₀t + θ̈₀t²/2 of an excursion that leaves θ = 0
     (``s·θ̇₀ > 0``) and is pulled back (``s·θ̈₀ < 0``) returns to zero; −1 if it is not."""
-    v0 = -guard_rate(GUARD_IMPACT, ph, c, sgn, y0, uc, slope)           # s·θ̇₀
-    a0 = dot_re_rate(ph.rows[OUT_THETA_DOT], ph, sgn, y0, uc) * sgn    # s·θ̈₀
+    v0 = -guard_rate(GUARD_IMPACT, rows, prop, c, sgn, y0, uc, slope)           # s·θ̇₀
+    a0 = dot_re_rate(rows[OUT_THETA_DOT], prop, sgn, y0, uc) * sgn    # s·θ̈₀
     if v0 > 0.0 and a0 < 0.0:
         return -2.0 * v0 / a0
     return -1.0
 
 
 @njit(cache=True)
-def first_crossing(gk, ph, c, sgn, y0, tau, uc, slope, g_end, fresh, work):
+def first_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, fresh, work):
     """Earliest upward crossing of guard ``gk`` in (0, τ], or −1 (``g_end``: the guard at τ).
 
     ``fresh``: the guard starts at zero with the phase (look for its first dip below
     zero near the start on a geometric grid before accepting a crossing)."""
-    g0 = guard(gk, ph, c, sgn, y0, uc)
+    g0 = guard(gk, rows, c, sgn, y0, uc)
     if fresh and g_end <= 0.0:
         # a rocking phase that left θ = 0 cannot cross it again inside the step and be
         # back on its own side at the end: past zero the linear phase runs away
         return -1.0
     if fresh or g0 > 0.0:
-        return crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work)
+        return crossing_from_zero(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, work)
     if g_end > 0.0:
-        return locate(gk, ph, c, sgn, y0, uc, slope, 0.0, g0, tau, g_end, work)
-    return interior_crossing(gk, ph, c, sgn, y0, tau, uc, slope, g0, g_end, work)
+        return locate(gk, rows, prop, c, sgn, y0, uc, slope, 0.0, g0, tau, g_end, work)
+    return interior_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g0, g_end, work)
 
 
 @njit(cache=True, forceinline=True)
-def crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work):
+def crossing_from_zero(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, work):
     """The first upward crossing in (0, τ] of a guard that starts at zero (or at round-off
     above it), or −1: find a point where it is clearly negative, then march forward to
     the first point where it is positive. After a podium impact θ ≈ θ̇₀t + θ̈₀t²/2
@@ -135,7 +136,7 @@ def crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work):
     uplift the scale is the step."""
     t = tau
     if gk == GUARD_IMPACT:
-        t_r = predicted_return(ph, c, sgn, y0, uc, slope)
+        t_r = predicted_return(rows, prop, c, sgn, y0, uc, slope)
         if t_r > 0.0:
             t = min(t_r, tau)
     found = False
@@ -143,7 +144,7 @@ def crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work):
     glo = 0.0
     for _ in range(60):
         t *= 0.5
-        gt = guard_at(gk, ph, c, sgn, y0, t, uc, slope, work)
+        gt = guard_at(gk, rows, prop, c, sgn, y0, t, uc, slope, work)
         if gt < 0.0:
             lo, glo, found = t, gt, True
             break
@@ -152,9 +153,9 @@ def crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work):
     prev_t, prev_g = lo, glo
     for _ in range(80):
         t = min(1.5 * prev_t, tau)
-        gt = g_end if t == tau else guard_at(gk, ph, c, sgn, y0, t, uc, slope, work)
+        gt = g_end if t == tau else guard_at(gk, rows, prop, c, sgn, y0, t, uc, slope, work)
         if gt > 0.0:
-            return locate(gk, ph, c, sgn, y0, uc, slope, prev_t, prev_g, t, gt, work)
+            return locate(gk, rows, prop, c, sgn, y0, uc, slope, prev_t, prev_g, t, gt, work)
         if t == tau:
             return -1.0
         prev_t, prev_g = t, gt
@@ -162,15 +163,15 @@ def crossing_from_zero(gk, ph, c, sgn, y0, tau, uc, slope, g_end, work):
 
 
 @njit(cache=True, forceinline=True)
-def interior_crossing(gk, ph, c, sgn, y0, tau, uc, slope, g0, g_end, work):
+def interior_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g0, g_end, work):
     """The crossing of a guard that is ≤ 0 at both ends of (0, τ] through an interior
     maximum, or −1: only when it rises at the start, falls at the end and the cubic
     Hermite bound of the maximum is above zero, then by a scan of INTERIOR_SCAN points."""
-    r0 = guard_rate(gk, ph, c, sgn, y0, uc, slope)
+    r0 = guard_rate(gk, rows, prop, c, sgn, y0, uc, slope)
     if r0 <= 0.0:
         return -1.0
-    advance(ph, sgn, y0, tau, uc, slope, work)
-    r1 = guard_rate(gk, ph, c, sgn, work, uc + slope * tau, slope)
+    advance(prop, sgn, y0, tau, uc, slope, work)
+    r1 = guard_rate(gk, rows, prop, c, sgn, work, uc + slope * tau, slope)
     if r1 >= 0.0:
         return -1.0
     # cubic Hermite bound of the interior maximum; scan only if it might cross
@@ -181,15 +182,15 @@ def interior_crossing(gk, ph, c, sgn, y0, tau, uc, slope, g0, g_end, work):
     prev_t, prev_g = 0.0, g0
     for j in range(1, nsub):
         t = tau * j / nsub
-        gt = guard_at(gk, ph, c, sgn, y0, t, uc, slope, work)
+        gt = guard_at(gk, rows, prop, c, sgn, y0, t, uc, slope, work)
         if gt > 0.0:
-            return locate(gk, ph, c, sgn, y0, uc, slope, prev_t, prev_g, t, gt, work)
+            return locate(gk, rows, prop, c, sgn, y0, uc, slope, prev_t, prev_g, t, gt, work)
         prev_t, prev_g = t, gt
     return -1.0
 
 
 @njit(cache=True)
-def bounce_return(ph, c, sgn, y0, tau, uc, slope, work):
+def bounce_return(rows, prop, c, sgn, y0, tau, uc, slope, work):
     """The return to θ = 0 of a rocking phase that starts at an impact (podium), or −1.
 
     It leaves zero with ``s·θ̇₀ > 0`` and, while its excursion is small, comes back near
@@ -200,7 +201,7 @@ def bounce_return(ph, c, sgn, y0, tau, uc, slope, work):
     ``[t_r/2, min(2t_r, τ)]``. The time returned is within TIME_TOLERANCE past the
     crossing; ``work`` then holds the state at it (the second value is True) or at the
     last Newton iterate."""
-    t_r = predicted_return(ph, c, sgn, y0, uc, slope)
+    t_r = predicted_return(rows, prop, c, sgn, y0, uc, slope)
     if t_r < 0.0:
         return -1.0, False
     lo = 0.5 * t_r
@@ -209,10 +210,10 @@ def bounce_return(ph, c, sgn, y0, tau, uc, slope, work):
         return -1.0, False
     t = t_r
     for _ in range(12):
-        advance(ph, sgn, y0, t, uc, slope, work)
+        advance(prop, sgn, y0, t, uc, slope, work)
         u = uc + slope * t
-        g = guard(GUARD_IMPACT, ph, c, sgn, work, u)
-        r = guard_rate(GUARD_IMPACT, ph, c, sgn, work, u, slope)
+        g = guard(GUARD_IMPACT, rows, c, sgn, work, u)
+        r = guard_rate(GUARD_IMPACT, rows, prop, c, sgn, work, u, slope)
         if r <= 0.0:
             return -1.0, False              # the guard is not rising towards the return
         step = g / r
@@ -224,7 +225,7 @@ def bounce_return(ph, c, sgn, y0, tau, uc, slope, work):
             return -1.0, False
         # Newton's error after this step is about |g''/(2g')|·step²; past the crossing
         # by a tolerance it can stop without evaluating again
-        thdd = dot_re_rate(ph.rows[OUT_THETA_DOT], ph, sgn, work, u) * sgn      # s·θ̈ = −g''
+        thdd = dot_re_rate(rows[OUT_THETA_DOT], prop, sgn, work, u) * sgn      # s·θ̈ = −g''
         if abs(thdd) * step * step <= 0.2 * r * TIME_TOLERANCE:
             return tn + 0.5 * TIME_TOLERANCE, False
         t = tn

@@ -94,13 +94,13 @@ def advance_dense(Z, sgn, y0, tau, uc, slope, out):
 
 
 @njit(cache=True)
-def advance(ph, sgn, y0, tau, uc, slope, out):
-    """out ← y(τ) from y0 in the phase ``ph`` (a :class:`~rockflex.engine.records.PhaseView`;
-    see the module docstring); a dense phase by :func:`advance_dense`."""
-    if ph.Z.shape[0] > 0:
-        advance_dense(ph.Z, sgn, y0, tau, uc, slope, out)
+def advance(prop, sgn, y0, tau, uc, slope, out):
+    """out ← y(τ) from y0 by the phase's :class:`~rockflex.engine.records.Propagator`
+    (see the module docstring); a dense phase by :func:`advance_dense`."""
+    if prop.Z.shape[0] > 0:
+        advance_dense(prop.Z, sgn, y0, tau, uc, slope, out)
         return
-    lam, beta, gam = ph.lam, ph.beta, ph.gam
+    lam, beta, gam = prop.lam, prop.beta, prop.gam
     for i in range(lam.size):
         ez, p1, p2 = exp_phi(lam[i] * tau)
         out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
@@ -116,10 +116,10 @@ def dot_re(o, y):
 
 
 @njit(cache=True)
-def dot_re_rate(o, ph, sgn, y, u):
+def dot_re_rate(o, prop, sgn, y, u):
     """Re(o · ẏ) with ẏ = λ y + β u + s γ (a dense phase: ẏ = A y + b_g u + s b_r)."""
     acc = 0.0
-    Zp = ph.Z
+    Zp = prop.Z
     if Zp.shape[0] > 0:
         n = Zp.shape[0] - 3
         for i in range(n):
@@ -128,7 +128,7 @@ def dot_re_rate(o, ph, sgn, y, u):
                 v += Zp[i, j] * y[j].real
             acc += o[i].real * v
         return acc
-    lam, beta, gam = ph.lam, ph.beta, ph.gam
+    lam, beta, gam = prop.lam, prop.beta, prop.gam
     for i in range(o.size):
         v = lam[i] * y[i] + beta[i] * u + sgn * gam[i]
         acc += o[i].real * v.real - o[i].imag * v.imag

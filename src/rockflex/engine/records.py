@@ -9,8 +9,8 @@ only what its readers read.
 - :class:`Contact`: the floats of the guards and the impact resets;
 - :class:`Inertia`: the rocking-phase M, the damping and the VVEL lever;
 - :class:`Step`: the coefficients of one nominal step and the energy quadrature;
-- :class:`Buffers`: what a run fills (time series, events) and whether it balances energy;
-- :class:`PhaseView`, :class:`NominalView`, :class:`EnergyView`: the live part of one
+- :class:`Buffers`: what a run fills (time series, :class:`Events`) and whether it balances energy;
+- :class:`Propagator`, :class:`NominalView`, :class:`EnergyView`: the live part of one
   phase, taken inside the kernel at a phase change (what the guards, the fast path and
   the energy balance read);
 - :class:`Outcome`: what :func:`~rockflex.engine.kernel.run` returns.
@@ -25,7 +25,7 @@ import numpy as np
 
 from ..model.hybrid import HybridSystem, Phases
 
-__all__ = ["Phases", "Contact", "Inertia", "Step", "Buffers", "PhaseView", "NominalView", "EnergyView", "Outcome",
+__all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Buffers", "Propagator", "NominalView", "EnergyView", "Outcome",
            "contact_record", "inertia_record",
            "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS",
            "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
@@ -81,27 +81,31 @@ class Step(NamedTuple):
     weights: np.ndarray      # (4,) their weights
 
 
+class Events(NamedTuple):
+    """The event record of a run: room for ``cap`` events."""
+
+    time: np.ndarray         # (cap,) [s]
+    kind: np.ndarray         # (cap,) int64: EventKind
+    pivot: np.ndarray        # (cap,) float: the pivot s at the event (0 for rest)
+    state: np.ndarray        # (cap, n) the state x at each event when the series is kept, else (1, n)
+
+
 class Buffers(NamedTuple):
-    """What a run fills. Events go to the ``event_*`` arrays (their size is the cap);
-    ``series`` (samples, m) the coordinates y and ``series_pivot`` the pivot at each sample
-    when ``store`` (else (1, m), (1,)); ``event_state`` (cap, n) the state x at each event
-    when ``store`` (else (1, n))."""
+    """What a run fills: the time series (``series`` (samples, m), the coordinates y, and
+    ``series_pivot`` (samples,), the pivot at each sample, when ``store``; (1, m), (1,)
+    otherwise) and the :class:`Events`."""
 
     store: bool              # keep the time series
     energy: bool             # integrate the energy balance
     series: np.ndarray       # (samples, m) complex
     series_pivot: np.ndarray # (samples,) float: s (0 at rest)
-    event_time: np.ndarray   # (cap,) [s]
-    event_kind: np.ndarray   # (cap,) int64: EventKind
-    event_pivot: np.ndarray  # (cap,) float
-    event_state: np.ndarray  # (cap, n) float
+    events: Events
 
 
-class PhaseView(NamedTuple):
-    """The live entries (the first ``sizes[p]``) of one phase's arrays: what advancing
-    it and its guards read (:mod:`~rockflex.engine.propagation`, :mod:`~rockflex.engine.guards`)."""
+class Propagator(NamedTuple):
+    """The live entries (the first ``sizes[p]``) of one phase's arrays that advancing it
+    reads (:func:`~rockflex.engine.propagation.advance`); its output rows go beside it."""
 
-    rows: np.ndarray         # (6, m') output rows (OutputRow)
     lam: np.ndarray          # (m',) eigenvalues
     beta: np.ndarray         # (m',) ü_g weights
     gam: np.ndarray          # (m',) pivot weights (zero at rest)
@@ -161,5 +165,6 @@ def inertia_record(hs: HybridSystem) -> Inertia:
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool) -> Buffers:
     """Zeroed :class:`Buffers` for a record of ``samples`` samples, ``m`` coordinates, state
     size ``n`` and room for ``cap`` events."""
+    events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
     return Buffers(store, energy, np.zeros((samples if store else 1, m), complex), np.zeros(samples if store else 1),
-                   np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
+                   events)

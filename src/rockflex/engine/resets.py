@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..model.hybrid import OUT_THETA_DOT, RESTITUTION, VVEL
+from ..model.hybrid import RESTITUTION, VVEL
 from .energy import kinetic
 from .events import EV_IMPACT, EV_OVERTURN, EV_REST, EV_UPLIFT, GUARD_UPLIFT_LEFT
 from .propagation import dot_re_rate, to_modal, to_state
@@ -23,14 +23,14 @@ __all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn"
 
 
 @njit(cache=True, forceinline=True)
-def record_event(buffers, n_ev, t, kind, pivot, x):
+def record_event(events, n_ev, t, kind, pivot, x):
     """Append an event (time t [s], EventKind, pivot, and the state x when the series is
-    kept) to the buffers; returns the new number of events."""
-    buffers.event_time[n_ev] = t
-    buffers.event_kind[n_ev] = kind
-    buffers.event_pivot[n_ev] = pivot
-    if buffers.event_state.shape[0] > 1:          # states are kept only with the time series
-        buffers.event_state[n_ev, :] = x
+    kept) to the :class:`~rockflex.engine.records.Events`; returns the new number of events."""
+    events.time[n_ev] = t
+    events.kind[n_ev] = kind
+    events.pivot[n_ev] = pivot
+    if events.state.shape[0] > 1:          # states are kept only with the time series
+        events.state[n_ev, :] = x
     return n_ev + 1
 
 
@@ -42,14 +42,14 @@ def uplift_pivot(g_ev):
 
 
 @njit(cache=True, forceinline=True)
-def lift_off(W_rock, buffers, counts, n_ev, t, sgn, x, y, nk):
+def lift_off(W_rock, events, counts, n_ev, t, sgn, x, y, nk):
     """Uplift at time t about pivot ``sgn``: θ = θ̇ = 0 (θ̇ is ``x[nk]``), the uplift
     counted and recorded, y ← W_rock x (the rocking phase's coordinates). Returns the
     number of events."""
     counts[COUNT_UPLIFTS] += 1
     x[0] = 0.0
     x[nk] = 0.0
-    n_ev = record_event(buffers, n_ev, t, EV_UPLIFT, sgn, x)
+    n_ev = record_event(events, n_ev, t, EV_UPLIFT, sgn, x)
     to_modal(W_rock, x, y)
     return n_ev
 
@@ -66,14 +66,14 @@ def undo_uplift(V_rock, W_rest, counts, n_ev, x, y):
 
 
 @njit(cache=True, forceinline=True)
-def overturn(c, buffers, n_ev, t, sgn, x):
+def overturn(c, events, n_ev, t, sgn, x):
     """Overturning at time t: θ = s θ_ov, recorded. Returns the number of events."""
     x[0] = sgn * c.theta_ov
-    return record_event(buffers, n_ev, t, EV_OVERTURN, sgn, x)
+    return record_event(events, n_ev, t, EV_OVERTURN, sgn, x)
 
 
 @njit(cache=True, forceinline=True)
-def impact(ph, W_rock, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc):
+def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, x, y, acc):
     """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
     and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
     ``q̇ += lever θ̇``, ``θ̇ = 0``, rest. Restitution (Eq 21): ``θ̇ ← r θ̇`` about the other
@@ -88,7 +88,7 @@ def impact(ph, W_rock, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc)
     ke_before = kinetic(x, inertia.mass, nk)
     thd = x[nk]
     x[0] = 0.0
-    n_ev = record_event(buffers, n_ev, t, EV_IMPACT, sgn, x)
+    n_ev = record_event(events, n_ev, t, EV_IMPACT, sgn, x)
     if c.impact == VVEL:
         for i in range(c.modes):                   # VVEL, Eq 18
             x[nk + 1 + i] += inertia.lever[i] * thd
@@ -99,7 +99,7 @@ def impact(ph, W_rock, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc)
         to_rest = abs(x[nk]) < c.rest_velocity
         if not to_rest:
             to_modal(W_rock, x, y)
-            thdd = -sgn * dot_re_rate(ph.rows[OUT_THETA_DOT], ph, -sgn, y, ue)
+            thdd = -sgn * dot_re_rate(thd_row, prop, -sgn, y, ue)
             to_rest = thdd < 0.0 and x[nk] * x[nk] < -2.0 * thdd * c.rest_amplitude
         if to_rest:
             x[nk] = 0.0
@@ -108,11 +108,11 @@ def impact(ph, W_rock, c, inertia, buffers, counts, n_ev, t, ue, sgn, x, y, acc)
 
 
 @njit(cache=True, forceinline=True)
-def come_to_rest(W_rest, c, buffers, n_ev, t, x, y):
+def come_to_rest(W_rest, c, events, n_ev, t, x, y):
     """The end of rocking at an impact: a podium's (the end of its Zeno sequence) is
     recorded as a rest event; y ← W_rest x (the rest phase's coordinates). Returns the
     number of events."""
     if c.impact == RESTITUTION:
-        n_ev = record_event(buffers, n_ev, t, EV_REST, 0.0, x)
+        n_ev = record_event(events, n_ev, t, EV_REST, 0.0, x)
     to_modal(W_rest, x, y)
     return n_ev
