@@ -22,14 +22,15 @@ from ..model.hybrid import OUT_MO, OUT_THETA, OUT_THETA_DOT
 from .events import GUARD_IMPACT, GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT
 from .propagation import advance, dot_re, dot_re_rate
 
-__all__ = ["TIME_TOLERANCE", "guard", "guard_rate", "guard_at", "locate", "predicted_return", "first_crossing",
-           "crossing_from_zero", "interior_crossing", "bounce_return", "hermite_may_cross"]
+__all__ = ["TIME_TOLERANCE", "INTERIOR_SCAN", "guard", "guard_rate", "guard_at", "locate", "predicted_return",
+           "first_crossing", "bounce_return", "hermite_may_cross"]
 
 TIME_TOLERANCE = 1e-12
 """Events are located to this many seconds."""
 
 INTERIOR_SCAN = 16
-"""Sub-intervals scanned for the crossing of an interior maximum that may cross."""
+"""Sub-intervals scanned for the crossing of an interior maximum that may cross
+(:func:`first_crossing`)."""
 
 
 @njit(cache=True)
@@ -116,57 +117,44 @@ def first_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, fresh, wor
     ``fresh``: the guard starts at zero with the phase (look for its first dip below
     zero near the start on a geometric grid before accepting a crossing)."""
     g0 = guard(gk, rows, c, sgn, y0, uc)
+    lo = 0.0
+    glo = g0
     if fresh and g_end <= 0.0:
         # a rocking phase that left θ = 0 cannot cross it again inside the step and be
         # back on its own side at the end: past zero the linear phase runs away
         return -1.0
     if fresh or g0 > 0.0:
-        return crossing_from_zero(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, work)
-    if g_end > 0.0:
-        return locate(gk, rows, prop, c, sgn, y0, uc, slope, 0.0, g0, tau, g_end, work)
-    return interior_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g0, g_end, work)
-
-
-@njit(cache=True, forceinline=True)
-def crossing_from_zero(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, work):
-    """The first upward crossing in (0, τ] of a guard that starts at zero (or at round-off
-    above it), or −1: find a point where it is clearly negative, then march forward to
-    the first point where it is positive. After a podium impact θ ≈ θ̇₀t + θ̈₀t²/2
-    returns to zero near t_r = −2θ̇₀/θ̈₀, which sets the scale of both searches; after an
-    uplift the scale is the step."""
-    t = tau
-    if gk == GUARD_IMPACT:
-        t_r = predicted_return(rows, prop, c, sgn, y0, uc, slope)
-        if t_r > 0.0:
-            t = min(t_r, tau)
-    found = False
-    lo = 0.0
-    glo = 0.0
-    for _ in range(60):
-        t *= 0.5
-        gt = guard_at(gk, rows, prop, c, sgn, y0, t, uc, slope, work)
-        if gt < 0.0:
-            lo, glo, found = t, gt, True
-            break
-    if not found:
-        return -1.0
-    prev_t, prev_g = lo, glo
-    for _ in range(80):
-        t = min(1.5 * prev_t, tau)
-        gt = g_end if t == tau else guard_at(gk, rows, prop, c, sgn, y0, t, uc, slope, work)
-        if gt > 0.0:
-            return locate(gk, rows, prop, c, sgn, y0, uc, slope, prev_t, prev_g, t, gt, work)
-        if t == tau:
+        # The guard starts at zero (or at round-off above it): find a point where it is
+        # clearly negative, then march forward to the first point where it is positive.
+        # After a podium impact θ ≈ θ̇₀t + θ̈₀t²/2 returns to zero near t_r = −2θ̇₀/θ̈₀,
+        # which sets the scale of both searches; after an uplift the scale is the step.
+        t = tau
+        if gk == GUARD_IMPACT:
+            t_r = predicted_return(rows, prop, c, sgn, y0, uc, slope)
+            if t_r > 0.0:
+                t = min(t_r, tau)
+        found = False
+        for _ in range(60):
+            t *= 0.5
+            gt = guard_at(gk, rows, prop, c, sgn, y0, t, uc, slope, work)
+            if gt < 0.0:
+                lo, glo, found = t, gt, True
+                break
+        if not found:
             return -1.0
-        prev_t, prev_g = t, gt
-    return -1.0
-
-
-@njit(cache=True, forceinline=True)
-def interior_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g0, g_end, work):
-    """The crossing of a guard that is ≤ 0 at both ends of (0, τ] through an interior
-    maximum, or −1: only when it rises at the start, falls at the end and the cubic
-    Hermite bound of the maximum is above zero, then by a scan of INTERIOR_SCAN points."""
+        prev_t, prev_g = lo, glo
+        for _ in range(80):
+            t = min(1.5 * prev_t, tau)
+            gt = g_end if t == tau else guard_at(gk, rows, prop, c, sgn, y0, t, uc, slope, work)
+            if gt > 0.0:
+                return locate(gk, rows, prop, c, sgn, y0, uc, slope, prev_t, prev_g, t, gt, work)
+            if t == tau:
+                return -1.0
+            prev_t, prev_g = t, gt
+        return -1.0
+    if g_end > 0.0:
+        return locate(gk, rows, prop, c, sgn, y0, uc, slope, lo, glo, tau, g_end, work)
+    # both ends ≤ 0: an interior maximum can still cross
     r0 = guard_rate(gk, rows, prop, c, sgn, y0, uc, slope)
     if r0 <= 0.0:
         return -1.0

@@ -147,7 +147,18 @@ def run(time, accel, phases, contact, inertia, step, buffers):
             uc = u0 + slope * tc
             at_event = False           # ynew holds the state at the event already
             if p == REST:
-                t_ev, g_ev, armed = next_uplift(rows, prop, contact, armed, sgn, y, ynew, work, tau, uc, slope, u1)
+                t_ev = -1.0
+                g_ev = -1
+                advance(prop, sgn, y, tau, uc, slope, ynew)
+                if armed:
+                    for gk in range(GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT + 1):
+                        g_end = guard(gk, rows, contact, sgn, ynew, u1)
+                        tt = first_crossing(gk, rows, prop, contact, sgn, y, tau, uc, slope, g_end, False, work)
+                        if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
+                            t_ev, g_ev = tt, gk
+                elif (guard(GUARD_UPLIFT_LEFT, rows, contact, sgn, ynew, u1) < 0.0 and
+                        guard(GUARD_UPLIFT_RIGHT, rows, contact, sgn, ynew, u1) < 0.0):
+                    armed = True
             else:
                 t_ev, g_ev, at_event = next_rocking_event(rows, prop, contact, sgn, fresh, lifted, y, ynew, work,
                                                           tau, uc, slope, u1)
@@ -161,8 +172,14 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                 add_work(acc, energy_quadrature(prop, rows[OUT_POWER], ev.Vvel, sgn, y, tau if t_ev < 0.0 else t_ev,
                                                 uc, slope, inertia.damping, step.nodes, step.weights, work))
             if t_ev < 0.0:
-                accept(y, ynew, m)
-                g_prev, r_prev = carried_guard(rows, nv, contact, p, sgn, y, u1, slope)
+                for i in range(m):
+                    y[i] = ynew[i]
+                if p == REST:
+                    g_prev = guard(GUARD_UPLIFT_LEFT, rows, contact, sgn, y, u1) + contact.m_r
+                    r_prev = dot_re(nv.mo_rate, y) + nv.mo_rate_beta * u1 + contact.mo_ground * slope
+                else:
+                    g_prev = dot_re(rows[OUT_THETA], y)
+                    r_prev = dot_re(rows[OUT_THETA_DOT], y)
                 fresh = False
                 break
             # ---- the state at the event, and its reset ---------------------------------
@@ -197,7 +214,9 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                 n_ev = lift_off(phases.W[ROCK], events, counts, n_ev, te, sgn, x, y, nk)
         # ---- record sample j+1 (the step only ends on a sub-step without event: p == phase)
         if not fast:
-            th1, roof1, vb1 = sample_outputs(rows, p, y)
+            th1 = dot_re(rows[OUT_THETA], y) if p == ROCK else 0.0
+            roof1 = dot_re(rows[OUT_ROOF], y)
+            vb1 = dot_re(rows[OUT_SHEAR], y)
         update_peaks(peaks, th1, roof1, vb1)
         if j & (FLUSH_INTERVAL - 1) == FLUSH_INTERVAL - 1:
             flush_tiny_parts(y)
@@ -277,12 +296,12 @@ def accept(y, ynew, m):
 
 
 @njit(cache=True, forceinline=True)
-def carried_guard(rows, nv, c, p, sgn, y, u, slope):
+def carried_guard(rows, mo_rate, mo_rate_beta, c, p, sgn, y, u, slope):
     """The guarded output and its rate in the state y at the end of a step (M_o, Ṁ_o at
     rest; θ, θ̇ rocking), carried to the next step's fast path."""
     if p == REST:
         mo = guard(GUARD_UPLIFT_LEFT, rows, c, sgn, y, u) + c.m_r
-        return mo, dot_re(nv.mo_rate, y) + nv.mo_rate_beta * u + c.mo_ground * slope
+        return mo, dot_re(mo_rate, y) + mo_rate_beta * u + c.mo_ground * slope
     return dot_re(rows[OUT_THETA], y), dot_re(rows[OUT_THETA_DOT], y)
 
 
@@ -357,7 +376,8 @@ def sample_outputs(rows, p, y):
 @njit(cache=True, forceinline=True)
 def store_sample(series, series_pivot, i, y, sgn):
     """Sample i of the stored series: y and the pivot."""
-    series[i, :] = y
+    for k in range(y.size):
+        series[i, k] = y[k]
     series_pivot[i] = sgn
 
 

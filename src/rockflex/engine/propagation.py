@@ -97,10 +97,10 @@ def advance_dense(Z, sgn, y0, tau, uc, slope, out):
 def advance(prop, sgn, y0, tau, uc, slope, out):
     """out ← y(τ) from y0 by the phase's :class:`~rockflex.engine.records.Propagator`
     (see the module docstring); a dense phase by :func:`advance_dense`."""
-    if prop.Z.shape[0] > 0:
-        advance_dense(prop.Z, sgn, y0, tau, uc, slope, out)
+    lam, beta, gam, Z = prop        # unpacked whole at the top: the cheapest reference counting
+    if Z.shape[0] > 0:
+        advance_dense(Z, sgn, y0, tau, uc, slope, out)
         return
-    lam, beta, gam = prop.lam, prop.beta, prop.gam
     for i in range(lam.size):
         ez, p1, p2 = exp_phi(lam[i] * tau)
         out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
@@ -118,8 +118,8 @@ def dot_re(o, y):
 @njit(cache=True)
 def dot_re_rate(o, prop, sgn, y, u):
     """Re(o · ẏ) with ẏ = λ y + β u + s γ (a dense phase: ẏ = A y + b_g u + s b_r)."""
+    lam, beta, gam, Zp = prop
     acc = 0.0
-    Zp = prop.Z
     if Zp.shape[0] > 0:
         n = Zp.shape[0] - 3
         for i in range(n):
@@ -128,7 +128,6 @@ def dot_re_rate(o, prop, sgn, y, u):
                 v += Zp[i, j] * y[j].real
             acc += o[i].real * v
         return acc
-    lam, beta, gam = prop.lam, prop.beta, prop.gam
     for i in range(o.size):
         v = lam[i] * y[i] + beta[i] * u + sgn * gam[i]
         acc += o[i].real * v.real - o[i].imag * v.imag

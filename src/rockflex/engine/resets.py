@@ -26,11 +26,13 @@ __all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn"
 def record_event(events, n_ev, t, kind, pivot, x):
     """Append an event (time t [s], EventKind, pivot, and the state x when the series is
     kept) to the :class:`~rockflex.engine.records.Events`; returns the new number of events."""
-    events.time[n_ev] = t
-    events.kind[n_ev] = kind
-    events.pivot[n_ev] = pivot
-    if events.state.shape[0] > 1:          # states are kept only with the time series
-        events.state[n_ev, :] = x
+    times, kinds, pivots, states = events
+    times[n_ev] = t
+    kinds[n_ev] = kind
+    pivots[n_ev] = pivot
+    if states.shape[0] > 1:                # states are kept only with the time series
+        for i in range(x.size):
+            states[n_ev, i] = x[i]
     return n_ev + 1
 
 
@@ -83,15 +85,16 @@ def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, 
     would chatter on without end). The kinetic energy lost goes to
     ``acc[WORK_IMPACT_LOSS]``. Returns (to rest, number of events); when it rocks on,
     y holds the rocking phase's coordinates of x."""
+    mass, _, lever = inertia
     nk = c.modes + 1
     counts[COUNT_IMPACTS] += 1
-    ke_before = kinetic(x, inertia.mass, nk)
+    ke_before = kinetic(x, mass, nk)
     thd = x[nk]
     x[0] = 0.0
     n_ev = record_event(events, n_ev, t, EV_IMPACT, sgn, x)
     if c.impact == VVEL:
         for i in range(c.modes):                   # VVEL, Eq 18
-            x[nk + 1 + i] += inertia.lever[i] * thd
+            x[nk + 1 + i] += lever[i] * thd
         x[nk] = 0.0
         to_rest = True
     else:
@@ -103,7 +106,7 @@ def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, 
             to_rest = thdd < 0.0 and x[nk] * x[nk] < -2.0 * thdd * c.rest_amplitude
         if to_rest:
             x[nk] = 0.0
-    acc[WORK_IMPACT_LOSS] += ke_before - kinetic(x, inertia.mass, nk)
+    acc[WORK_IMPACT_LOSS] += ke_before - kinetic(x, mass, nk)
     return to_rest, n_ev
 
 
