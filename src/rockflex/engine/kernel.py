@@ -90,6 +90,10 @@ def run(time, accel, phases, contact, inertia, step, buffers):
     counts = np.zeros(3, dtype=np.int64)
     acc = np.zeros(4)                  # work accumulators WORK_*
     events = buffers.events
+    mass, damping, lever = inertia
+    # views taken once (a view costs reference counting)
+    V_rock, W_rock, W_rest = phases.V[ROCK], phases.W[ROCK], phases.W[REST]
+    mo_row_rest = phases.outputs[REST, OUT_MO]
     n_ev = 0
     phase = REST
     sgn = 0.0                          # pivot
@@ -101,14 +105,14 @@ def run(time, accel, phases, contact, inertia, step, buffers):
     r_prev = 0.0
     if abs(g_prev) > contact.m_r:      # a record that starts above the threshold
         phase, sgn, fresh, lifted = ROCK, -np.sign(g_prev), True, True
-        n_ev = lift_off(phases.W[ROCK], events, counts, n_ev, time[0], sgn, x, y, nk)
+        n_ev = lift_off(W_rock, events, counts, n_ev, time[0], sgn, x, y, nk)
     if buffers.store:
         store_sample(buffers.series, buffers.series_pivot, 0, y, sgn)
     done = 1
     # the phase's live arrays, taken only when the phase changes (taking a view costs
     # reference counting: too much for every step)
     p = phase
-    m, rows, prop, nv, ev, fastable = phase_views(phases, step, zero, nk, p)
+    m, V_p, rows, prop, nv, ev, fastable = phase_views(phases, step, zero, nk, p)
     th1 = roof1 = vb1 = 0.0            # θ, roof displacement, base shear at the end of the step
     for j in range(time.size - 1):
         t0 = time[j]
@@ -122,7 +126,7 @@ def run(time, accel, phases, contact, inertia, step, buffers):
         while True:
             if phase != p:
                 p = phase
-                m, rows, prop, nv, ev, fastable = phase_views(phases, step, zero, nk, p)
+                m, V_p, rows, prop, nv, ev, fastable = phase_views(phases, step, zero, nk, p)
             # ---- fast step: a whole nominal step, by its precomputed coefficients ------
             if tc == 0.0 and nominal and fastable and not fresh:
                 if p == REST:
@@ -136,7 +140,7 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                 if not suspect:
                     if buffers.energy:
                         add_work(acc, fast_energy(ev.EN, ev.A0, ev.A1, ev.AC, step.GT, step.GW, sgn, y, u0, u1, h,
-                                                  rows[OUT_POWER], ev.Vvel, inertia.damping, work))
+                                                  rows[OUT_POWER], ev.Vvel, damping, work))
                     accept(y, ynew, m)
                     g_prev, r_prev = g1, r1
                     fast = True
@@ -165,12 +169,12 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                 if fresh and lifted and g_ev < 0 and sgn * dot_re(rows[OUT_THETA], ynew) <= 0.0:
                     # an uplift whose rocking never takes θ off zero was a graze: it did
                     # not happen (DESIGN.md §1 note 12); wait for M_o to fall back first
-                    n_ev = undo_uplift(phases.V[ROCK], phases.W[REST], counts, n_ev, x, y)
+                    n_ev = undo_uplift(V_rock, W_rest, counts, n_ev, x, y)
                     phase, sgn, fresh, armed = REST, 0.0, False, False
                     continue
             if buffers.energy:
                 add_work(acc, energy_quadrature(prop, rows[OUT_POWER], ev.Vvel, sgn, y, tau if t_ev < 0.0 else t_ev,
-                                                uc, slope, inertia.damping, step.nodes, step.weights, work))
+                                                uc, slope, damping, step.nodes, step.weights, work))
             if t_ev < 0.0:
                 for i in range(m):
                     y[i] = ynew[i]
@@ -185,7 +189,7 @@ def run(time, accel, phases, contact, inertia, step, buffers):
             # ---- the state at the event, and its reset ---------------------------------
             if not at_event:
                 advance(prop, sgn, y, t_ev, uc, slope, ynew)
-            to_state(phases.V[p], ynew, x)
+            to_state(V_p, ynew, x)
             tc += t_ev
             te = t0 + tc
             fresh = False
@@ -196,22 +200,22 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                 return outcome(EVENTS_FULL, n_ev, done, peaks, counts, False, acc, x)
             if g_ev == GUARD_UPLIFT_LEFT or g_ev == GUARD_UPLIFT_RIGHT:
                 phase, sgn, fresh, lifted = ROCK, uplift_pivot(g_ev), True, True
-                n_ev = lift_off(phases.W[ROCK], events, counts, n_ev, te, sgn, x, y, nk)
+                n_ev = lift_off(W_rock, events, counts, n_ev, te, sgn, x, y, nk)
                 continue
             if g_ev == GUARD_OVERTURN:
                 n_ev = overturn(contact, events, n_ev, te, sgn, x)
                 return outcome(OK, n_ev, done, peaks, counts, True, acc, x)
-            to_rest, n_ev = impact(rows[OUT_THETA_DOT], prop, phases.W[ROCK], contact, inertia, events, counts,
+            to_rest, n_ev = impact(rows[OUT_THETA_DOT], prop, W_rock, contact, mass, lever, events, counts,
                                    n_ev, te, ue, sgn, x, y, acc)
             if not to_rest:
                 phase, sgn, fresh, lifted = ROCK, -sgn, True, False
                 continue
-            n_ev = come_to_rest(phases.W[REST], contact, events, n_ev, te, x, y)
+            n_ev = come_to_rest(W_rest, contact, events, n_ev, te, x, y)
             phase, sgn, armed = REST, 0.0, True
-            mo = dot_re(phases.outputs[REST][OUT_MO], y) + contact.mo_ground * ue
+            mo = dot_re(mo_row_rest, y) + contact.mo_ground * ue
             if abs(mo) > contact.m_r:  # it may lift off at once (DESIGN.md §1 note 9)
                 phase, sgn, fresh, lifted = ROCK, -np.sign(mo), True, True
-                n_ev = lift_off(phases.W[ROCK], events, counts, n_ev, te, sgn, x, y, nk)
+                n_ev = lift_off(W_rock, events, counts, n_ev, te, sgn, x, y, nk)
         # ---- record sample j+1 (the step only ends on a sub-step without event: p == phase)
         if not fast:
             th1 = dot_re(rows[OUT_THETA], y) if p == ROCK else 0.0
@@ -223,14 +227,14 @@ def run(time, accel, phases, contact, inertia, step, buffers):
         if buffers.store:
             store_sample(buffers.series, buffers.series_pivot, j + 1, y, sgn)
         done = j + 2
-    to_state(phases.V[phase], y, x)
+    to_state(V_p, y, x)
     return outcome(OK, n_ev, done, peaks, counts, False, acc, x)
 
 
 @njit(cache=True, forceinline=True)
 def phase_views(phases, step, zero, nk, p):
     """Phase p's live arrays (the first ``m = sizes[p]`` entries; ``zero``: the rest
-    phase's γ): m, its output rows (6, m), :class:`~rockflex.engine.records.Propagator`,
+    phase's γ): m, V[p] (n, m), its output rows (6, m), :class:`~rockflex.engine.records.Propagator`,
     :class:`~rockflex.engine.records.NominalView` and :class:`~rockflex.engine.records.EnergyView`,
     and whether it may take the fast path (not dense)."""
     m = phases.sizes[p]
@@ -241,7 +245,7 @@ def phase_views(phases, step, zero, nk, p):
                      phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
     ev = EnergyView(step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m],
                     phases.V[p, nk:, :m])
-    return m, phases.outputs[p, :, :m], prop, nv, ev, Z.shape[0] == 0
+    return m, phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, Z.shape[0] == 0
 
 
 @njit(cache=True, forceinline=True)

@@ -75,7 +75,7 @@ def overturn(c, events, n_ev, t, sgn, x):
 
 
 @njit(cache=True, forceinline=True)
-def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, x, y, acc):
+def impact(thd_row, prop, W_rock, c, mass, lever, events, counts, n_ev, t, ue, sgn, x, y, acc):
     """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
     and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
     ``q̇ += lever θ̇``, ``θ̇ = 0``, rest. Restitution (Eq 21): ``θ̇ ← r θ̇`` about the other
@@ -85,7 +85,6 @@ def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, 
     would chatter on without end). The kinetic energy lost goes to
     ``acc[WORK_IMPACT_LOSS]``. Returns (to rest, number of events); when it rocks on,
     y holds the rocking phase's coordinates of x."""
-    mass, _, lever = inertia
     nk = c.modes + 1
     counts[COUNT_IMPACTS] += 1
     ke_before = kinetic(x, mass, nk)
