@@ -23,6 +23,10 @@ from .engine.records import (
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
+    WORK_DAMPING,
+    WORK_GROSS,
+    WORK_IMPACT_LOSS,
+    WORK_INPUT,
     Step,
     contact_record,
     empty_buffers,
@@ -277,10 +281,10 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         if out.status == Status.OK:
             break
         cap *= 4
-    n_ev = out.n_events
+    n_ev, overturned = out.n_events, out.overturned
     ev_t, ev_k, ev_p, ev_x = buf.events
-    overturned, w_in, w_d, loss, w_gross, x_end = (out.overturned, out.input_work, out.damping_work,
-                                                   out.impact_loss, out.gross_input_work, out.x)
+    w_in, w_d, loss, w_gross = (float(buf.work[i]) for i in (WORK_INPUT, WORK_DAMPING, WORK_IMPACT_LOSS, WORK_GROSS))
+    x_end = buf.state
     t_ov = float(ev_t[n_ev - 1]) if overturned else None
     energy_terms = err = None
     if energy:
@@ -294,7 +298,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         energy_terms["gross_input_work"] = w_gross
         energy_terms["residual"] = residual
     sers = (buf.series, buf.series_pivot, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], out.n_samples) if series else None
-    peaks, counts = out.peaks, out.counts
+    peaks, counts = buf.peaks, buf.counts
     return Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
                     roof_displacement_max=float(peaks[PEAK_ROOF]), base_shear_max=float(peaks[PEAK_SHEAR]),
                     overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[COUNT_UPLIFTS]),

@@ -1,21 +1,21 @@
 """The typed records the kernel takes and returns: namedtuples of arrays and floats.
 
-numba compiles a namedtuple into a struct of its fields and gives its arrays one name
-each. A compiled function increfs every array of its arguments on entry (an atomic
-operation each): the records that are passed on in the loop are small, and each holds
-only what its readers read.
-
 - :class:`~rockflex.model.hybrid.Phases` (from the model): both phases in their eigenbasis;
-- :class:`Contact`: the floats of the guards and the impact resets;
+- :class:`Contact`: the floats of the guards and of the impact resets;
 - :class:`Inertia`: the rocking-phase M, the damping and the VVEL lever;
-- :class:`Step`: the coefficients of one nominal step and the energy quadrature;
-- :class:`Buffers`: what a run fills (time series, :class:`Events`) and whether it balances energy;
-- :class:`Propagator`, :class:`NominalView`, :class:`EnergyView`: the live part of one
-  phase, taken inside the kernel at a phase change (what the guards, the fast path and
-  the energy balance read);
+- :class:`Step`: the coefficients of one nominal step and of the energy quadrature;
+- :class:`Buffers`: everything a run writes — the time series, the :class:`Events`, the
+  final state, peaks, counts and work, and its :class:`Workspace`;
+- :class:`PhaseView` of :class:`Propagator`, :class:`NominalView`, :class:`EnergyView`:
+  the live part of one phase, taken inside the kernel at a phase change (what advancing
+  it and its guards, the fast path and the energy balance read);
+- :class:`Mode`: the discrete state the loop carries (phase, pivot, flags);
 - :class:`Outcome`: what :func:`~rockflex.engine.kernel.run` returns.
 
-The kernel's small accumulator arrays are indexed by the named constants below.
+numba compiles a namedtuple into a struct of its fields. The caller allocates every
+array (:func:`empty_buffers`) and holds it for the duration of the run, so the kernel
+works on borrowed views of them (:mod:`~rockflex.engine.borrow`). The small arrays of
+:class:`Buffers` are indexed by the named constants below.
 """
 from __future__ import annotations
 
@@ -25,22 +25,22 @@ import numpy as np
 
 from ..model.hybrid import HybridSystem, Phases
 
-__all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Buffers", "Propagator", "NominalView", "EnergyView", "Outcome",
-           "contact_record", "inertia_record",
-           "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS",
-           "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
+__all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffers", "Propagator", "NominalView",
+           "EnergyView", "PhaseView", "Mode", "Outcome", "contact_record", "inertia_record", "empty_buffers", "PEAK_THETA", "PEAK_ROOF",
+           "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING",
+           "WORK_GROSS", "WORK_IMPACT_LOSS"]
 
-# Outcome.peaks: maxima of |θ|, |u_N|, |V_b| over the samples and the event instants
+# Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants
 PEAK_THETA, PEAK_ROOF, PEAK_SHEAR = 0, 1, 2
-# Outcome.counts: uplifts, impacts, and (sub)steps that took the general path
+# Buffers.counts: uplifts, impacts, and (sub)steps that took the general path
 COUNT_UPLIFTS, COUNT_IMPACTS, COUNT_GENERAL = 0, 1, 2
-# the kernel's work accumulators [J]: ∫ input power, ∫ damping power, ∫ |input power|, impact losses
+# Buffers.work [J]: ∫ input power dt, ∫ damping power dt, ∫ |input power| dt (the scale of the
+# energy balance), kinetic energy lost at impacts
 WORK_INPUT, WORK_DAMPING, WORK_GROSS, WORK_IMPACT_LOSS = 0, 1, 2, 3
 
 
 class Contact(NamedTuple):
-    """The numbers of the guards and of the impact resets (SI units; floats only, so a
-    record that costs no reference counting where the guards pass it on)."""
+    """The numbers of the guards and of the impact resets (SI units)."""
 
     mo_ground: float         # the ü_g term of M_o [N·m per m/s²]
     m_r: float               # resisting moment M_r [N·m] (uplift at |M_o| > M_r)
@@ -53,7 +53,7 @@ class Contact(NamedTuple):
 
 
 class Inertia(NamedTuple):
-    """The rocking-phase matrices the resets and the energy balance read."""
+    """The rocking-phase matrices that the resets and the energy balance read."""
 
     mass: np.ndarray         # (k+1, k+1) M: the kinetic energy lost at impacts
     damping: np.ndarray      # (k+1,) the diagonal of C: the damping power
@@ -82,29 +82,43 @@ class Step(NamedTuple):
 
 
 class Events(NamedTuple):
-    """The event record of a run: room for ``cap`` events."""
+    """The event record of a run, with room for ``cap`` events."""
 
     time: np.ndarray         # (cap,) [s]
     kind: np.ndarray         # (cap,) int64: EventKind
-    pivot: np.ndarray        # (cap,) float: the pivot s at the event (0 for rest)
+    pivot: np.ndarray        # (cap,) the pivot s at the event (0 for rest)
     state: np.ndarray        # (cap, n) the state x at each event when the series is kept, else (1, n)
 
 
+class Workspace(NamedTuple):
+    """Scratch coordinates of the loop, (m,) complex each."""
+
+    y: np.ndarray            # the state in the current phase's eigenbasis
+    ynew: np.ndarray         # ... at the end of the (sub)step or at its event
+    work: np.ndarray         # scratch of the guard and energy evaluations
+    zero: np.ndarray         # zeros: the rest phase's pivot weights γ
+
+
 class Buffers(NamedTuple):
-    """What a run fills: the time series (``series`` (samples, m), the coordinates y, and
-    ``series_pivot`` (samples,), the pivot at each sample, when ``store``; (1, m), (1,)
-    otherwise) and the :class:`Events`."""
+    """Everything a run writes. ``series`` (samples, m) the coordinates y and
+    ``series_pivot`` (samples,) the pivot at each sample when ``store`` ((1, m), (1,)
+    otherwise)."""
 
     store: bool              # keep the time series
     energy: bool             # integrate the energy balance
     series: np.ndarray       # (samples, m) complex
-    series_pivot: np.ndarray # (samples,) float: s (0 at rest)
+    series_pivot: np.ndarray # (samples,) s (0 at rest)
     events: Events
+    state: np.ndarray        # (n,) the real state x: at the last event, and at the end
+    peaks: np.ndarray        # (3,) PEAK_*
+    counts: np.ndarray       # (3,) int64, COUNT_*
+    work: np.ndarray         # (4,) WORK_* [J]
+    workspace: Workspace
 
 
 class Propagator(NamedTuple):
-    """The live entries (the first ``sizes[p]``) of one phase's arrays that advancing it
-    reads (:func:`~rockflex.engine.propagation.advance`); its output rows go beside it."""
+    """The live entries (the first ``m' = sizes[p]``) of one phase's arrays that advancing
+    it reads (:func:`~rockflex.engine.propagation.advance`); its output rows go beside it."""
 
     lam: np.ndarray          # (m',) eigenvalues
     beta: np.ndarray         # (m',) ü_g weights
@@ -135,20 +149,35 @@ class EnergyView(NamedTuple):
     Vvel: np.ndarray         # (k+1, m') velocity rows of V (ż = Re(Vvel y))
 
 
-class Outcome(NamedTuple):
-    """What a run returns."""
+class PhaseView(NamedTuple):
+    """Everything the loop reads of the current phase (borrowed views, taken at a phase change)."""
 
-    status: int              # Status (OK, EVENTS_FULL)
+    V: np.ndarray            # (n, m) x = Re(V y)
+    rows: np.ndarray         # (6, m') output rows (OutputRow)
+    prop: Propagator
+    nominal: NominalView
+    energy: EnergyView
+    m: int                   # m' = sizes[p], the live coordinates
+    fastable: bool           # not dense: a nominal step may take the fast path
+
+
+class Mode(NamedTuple):
+    """The discrete state of the hybrid system, carried by the loop (scalars only)."""
+
+    phase: int               # Phase: REST or ROCK
+    pivot: float             # s: +1 about the right pivot, −1 the left one, 0 at rest
+    fresh: bool              # the rocking phase started at θ = 0 at the current instant ...
+    lifted: bool             # ... by an uplift (θ̇ = 0), so it may be a graze
+    armed: bool              # the uplift guards are armed (disarmed after a graze)
+
+
+class Outcome(NamedTuple):
+    """What a run returns; the rest of its results are in its :class:`Buffers`."""
+
+    status: int              # Status: OK, or EVENTS_FULL (run again with more room for events)
     n_events: int            # events recorded
-    n_samples: int           # samples done (the record's, unless it overturned)
-    peaks: np.ndarray        # (3,) PEAK_THETA [rad], PEAK_ROOF [m], PEAK_SHEAR [N]
-    counts: np.ndarray       # (3,) int64: COUNT_UPLIFTS, COUNT_IMPACTS, COUNT_GENERAL
+    n_samples: int           # samples done (all of the record's, unless it overturned)
     overturned: bool
-    input_work: float        # ∫ P_in dt [J]
-    damping_work: float      # ∫ ż·C ż dt [J]
-    impact_loss: float       # kinetic energy lost at impacts [J]
-    gross_input_work: float  # ∫ |P_in| dt [J], the scale of the energy balance
-    x: np.ndarray            # (n,) the final state
 
 
 def contact_record(hs: HybridSystem) -> Contact:
@@ -159,12 +188,13 @@ def contact_record(hs: HybridSystem) -> Contact:
 
 def inertia_record(hs: HybridSystem) -> Inertia:
     """The :class:`Inertia` record of a :class:`~rockflex.model.hybrid.HybridSystem`."""
-    return Inertia(hs.M, hs.damping_diag, hs.lever)
+    return Inertia(np.ascontiguousarray(hs.M), np.ascontiguousarray(hs.damping_diag), np.ascontiguousarray(hs.lever))
 
 
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool) -> Buffers:
     """Zeroed :class:`Buffers` for a record of ``samples`` samples, ``m`` coordinates, state
     size ``n`` and room for ``cap`` events."""
     events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
+    workspace = Workspace(*(np.zeros(m, complex) for _ in range(4)))
     return Buffers(store, energy, np.zeros((samples if store else 1, m), complex), np.zeros(samples if store else 1),
-                   events)
+                   events, np.zeros(n), np.zeros(3), np.zeros(3, np.int64), np.zeros(4), workspace)

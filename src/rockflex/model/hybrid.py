@@ -301,7 +301,7 @@ class HybridSystem:
             # R = o∘λ in the eigenbasis, o A in a dense phase
             mo = outputs[:, OUT_MO, :]
             mo_rate_row = mo * lam
-            mo_rate_beta = np.einsum("pi,pi->p", mo, beta).real
+            mo_rate_beta = np.ascontiguousarray(np.einsum("pi,pi->p", mo, beta).real)
             for p in np.flatnonzero(dense):
                 mo_rate_row[p] = self.outputs[p, OUT_MO] @ self.A[p]
                 mo_rate_beta[p] = self.outputs[p, OUT_MO] @ self.b_ground[p]
