@@ -212,7 +212,7 @@ def fast_rock_outputs(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
     return suspect, th1, thd1, roof1, vb1
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def next_event(ph, c, ws, mode, tau, uc, slope, u1):
     """The general path from y over (0, τ]: ynew ← the state at τ (or at the event, when
     the third value is True) and the earliest guard crossing. Returns (event time in the
@@ -229,7 +229,7 @@ def next_event(ph, c, ws, mode, tau, uc, slope, u1):
     return t_ev, g_ev, at_event, graze, mode
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def next_uplift(rows, prop, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     """At rest: ynew ← the state at τ, and the earliest crossing of the armed uplift
     guards, (time or −1, Guard or −1, armed). Disarmed guards (after a graze) re-arm once
@@ -249,7 +249,7 @@ def next_uplift(rows, prop, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     return t_ev, g_ev, armed
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def next_rocking_event(rows, prop, c, sgn, fresh, lifted, y, ynew, work, m, tau, uc, slope, u1):
     """Rocking: the earliest crossing of the impact and overturning guards, (time or −1,
     Guard or −1, ynew at the event), ynew ← the state at τ or at the event. A rocking
@@ -299,7 +299,7 @@ def finish_substep(ph, c, inertia, step, buf, p, sgn, tau, uc, slope, u1):
     return dot_re(rows[OUT_THETA], y), dot_re(rows[OUT_THETA_DOT], y)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, t_ev, uc, slope, te, ue):
     """The (sub)step to its event at t_ev (its work added, x ← the state at the event,
     time ``te``, ground acceleration ``ue``), the peaks there, and the event's reset.

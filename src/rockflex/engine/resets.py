@@ -23,7 +23,7 @@ from .records import COUNT_IMPACTS, COUNT_UPLIFTS, WORK_IMPACT_LOSS, Mode
 __all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn", "impact", "come_to_rest"]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def record_event(events, n_ev, t, kind, pivot, x):
     """Append an event (time t [s], EventKind, pivot, and the state x when the series is
     kept) to the :class:`~rockflex.engine.records.Events`; returns the new number of events."""
@@ -35,14 +35,14 @@ def record_event(events, n_ev, t, kind, pivot, x):
     return n_ev + 1
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def uplift_pivot(g_ev):
     """The pivot of the rocking that an uplift guard starts: about the left pivot when
     M_o > 0 (GUARD_UPLIFT_LEFT), the right one when M_o < 0."""
     return -1.0 if g_ev == GUARD_UPLIFT_LEFT else 1.0
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def lift_off(W_rock, events, counts, n_ev, t, sgn, x, y, nk, mode):
     """Uplift at time t about pivot ``sgn``: θ = θ̇ = 0 (θ̇ is ``x[nk]``), the uplift
     counted and recorded, y ← W_rock x (the rocking phase's coordinates). Returns the
@@ -55,7 +55,7 @@ def lift_off(W_rock, events, counts, n_ev, t, sgn, x, y, nk, mode):
     return n_ev, Mode(ROCK, sgn, True, True, mode.armed)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def undo_uplift(V_rock, W_rest, counts, n_ev, x, y, mode):
     """An uplift whose rocking never took θ off zero was a graze: it did not happen
     (DESIGN.md §1 note 12). Its count and record are withdrawn, y ← the rest phase's
@@ -67,14 +67,14 @@ def undo_uplift(V_rock, W_rest, counts, n_ev, x, y, mode):
     return n_ev - 1, Mode(REST, 0.0, False, mode.lifted, False)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def overturn(c, events, n_ev, t, sgn, x):
     """Overturning at time t: θ = s θ_ov, recorded. Returns the number of events."""
     x[0] = sgn * c.theta_ov
     return record_event(events, n_ev, t, EV_OVERTURN, sgn, x)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, x, y, work_done):
     """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
     and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
@@ -110,7 +110,7 @@ def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, 
     return to_rest, n_ev
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def come_to_rest(W_rock, W_rest, mo_row, c, events, counts, n_ev, t, ue, x, y, mode):
     """The end of rocking at an impact at time t: a podium's (the end of its Zeno
     sequence) is recorded as a rest event; y ← W_rest x (the rest phase's coordinates)
