@@ -5,9 +5,8 @@ from scipy import signal
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
-from rockflex.constants import G
-
 from conftest import nonuniform_custom
+from rockflex.constants import G
 
 
 def stiff_foundation(T1=0.004, aspect=4.0):
@@ -49,7 +48,7 @@ def test_vvel_impact_conserves_horizontal_kinetic_energy():
     rec = rf.ricker(0.6, 6.0, dt=0.005)
     resp = rf.simulate(f, rec, model="full")
     assert resp.impacts >= 2
-    ev_t, ev_x = resp._series[2], resp._series[3]
+    ev_x = resp.event_states
     psi = b.modes.modal_vectors
     k = resp.modes
     lever = f.modal_lever
@@ -85,7 +84,7 @@ def test_rigid_superstructure_on_podium_is_the_makris_vassiliou_frame():
     assert not resp.overturned
     imps = [e for e in resp.events if e.kind == "impact" and e.time > 0.6]
     assert len(imps) >= 6
-    ev_x = resp._series[3]
+    ev_x = resp.event_states
     idx = [i for i, e in enumerate(resp.events) if e.kind == "impact" and e.time > 0.6]
     k = resp.modes
     v = np.array([ev_x[i][k + 1] for i in idx])        # θ̇ just before each impact
@@ -205,7 +204,7 @@ def test_conjugate_representatives_keep_the_state_and_the_outputs(name):
     hs = rf.HybridSystem(rf.load_system(name), 3)
     lam, V, W, _ = hs.eigen()
     arrays = hs.kernel_arrays()
-    lam_r, V_r, W_r, sizes = arrays[0], arrays[1], arrays[2], arrays[8]
+    lam_r, V_r, W_r, sizes = arrays.lam, arrays.V, arrays.W, arrays.sizes
     assert lam_r.shape[1] < lam.shape[1] and sizes[0] < sizes[1] == lam_r.shape[1]
     rng = np.random.default_rng(7)
     for p in (0, 1):
@@ -220,3 +219,31 @@ def test_conjugate_representatives_keep_the_state_and_the_outputs(name):
         full = (hs.outputs[p] @ V[p]) @ (W[p] @ x)
         reduced = (hs.outputs[p] @ V_r[p]) @ y_r
         np.testing.assert_allclose(reduced.real, full.real, rtol=1e-12, atol=1e-14)
+
+
+def test_every_status_has_a_message():
+    from rockflex.engine import MESSAGES, Status
+    assert set(MESSAGES) == set(Status) and all(MESSAGES.values())
+
+
+def test_a_full_event_buffer_is_reported_and_the_run_repeats_the_same():
+    """The kernel stops with EVENTS_FULL when the events outgrow their buffer; the run
+    with room for them gives what simulate gives."""
+    from rockflex import engine
+    from rockflex.simulate import step_coefficients
+    pod = _free_rocking_podium(half_width=0.45)
+    rec = rf.sine_pulse(0.5, 2.0 * G * pod.column_half_width / pod.column_half_height, dt=0.001, duration=4.0)
+    hs = rf.HybridSystem(pod, pod.building.stories)
+    ref = rf.simulate(pod, rec, model="full", series=False, energy=False)
+    assert ref.impacts > 8
+    phases = hs.kernel_arrays()
+    t = rec.time
+    h0 = (t[-1] - t[0]) / (t.size - 1)                  # as simulate takes it
+    args = (t, rec.acceleration, phases, engine.contact_record(hs), engine.inertia_record(hs),
+            step_coefficients(hs, h0, False))
+    small = engine.empty_buffers(rec.npts, phases.lam.shape[1], hs.state_size, 4, False, False)
+    assert engine.run(*args, small).status == engine.Status.EVENTS_FULL
+    big = engine.empty_buffers(rec.npts, phases.lam.shape[1], hs.state_size, 10_000, False, False)
+    out = engine.run(*args, big)
+    assert out.status == engine.Status.OK and out.n_samples == rec.npts and not out.overturned
+    assert big.peaks[0] == ref.theta_max and big.counts[1] == ref.impacts

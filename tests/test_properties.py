@@ -26,8 +26,8 @@ run — 10,000 examples of each test, one test per core, with hypothesis' statis
     done; wait
 
 ``ROCKFLEX_HYPOTHESIS_PROGRESS`` (optional) names a file that gets one line per example
-(start time, test, what was drawn), to follow a long run and find its slow examples. ``ROCKFLEX_HYPOTHESIS=medium`` runs
-``ROCKFLEX_HYPOTHESIS_EXAMPLES`` examples (default 500).
+(start time, test, what was drawn), to follow a long run and find its slow examples.
+``ROCKFLEX_HYPOTHESIS=medium`` runs ``ROCKFLEX_HYPOTHESIS_EXAMPLES`` examples (default 500).
 """
 import os
 import time
@@ -148,7 +148,7 @@ def _check_run(s, rec, r):
     else:
         assert r.overturning_time is None and "overturn" not in kinds
         assert r.theta_max <= theta_ov * (1 + 1e-12)
-    if r._series is not None:
+    if r.has_series:
         for name in SERIES:
             assert np.all(np.isfinite(getattr(r, name))), name
         samples = len(r.time) - len(r.events)

@@ -1,6 +1,6 @@
 """Time-history response of a rocking system to a ground motion.
 
-:func:`simulate` builds the :class:`~rockflex.hybrid.HybridSystem` of the requested
+:func:`simulate` builds the :class:`~rockflex.model.hybrid.HybridSystem` of the requested
 model (full: all N modes; surrogate: ``modes`` modes, default 1 — the paper's 2DOF),
 runs the one compiled integrator of :mod:`rockflex.engine.kernel` and wraps what it
 returns in a :class:`Response`.
@@ -114,6 +114,19 @@ class Response:
         """The events of the run, in order: a list of :class:`Event`."""
         t, k, p = self._events
         return [Event(float(t[i]), EVENT_NAMES[k[i]], int(p[i])) for i in range(len(t))]
+
+    @property
+    def has_series(self) -> bool:
+        """Whether the run kept its time series (``series=True``)."""
+        return self._series is not None
+
+    @property
+    def event_states(self) -> np.ndarray:
+        """(E, n) the state x at each event of :attr:`events` (for an impact: just before
+        its reset), ``x = [θ, q_1…q_k, θ̇, q̇_1…q̇_k]``; needs the time series."""
+        if self._series is None:
+            raise InputError("series", "this run kept no time series (series=False)")
+        return self._series[3]
 
     # -- time series --------------------------------------------------------------
 
@@ -234,7 +247,7 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
 
     Parameters
     ----------
-    system : :class:`~rockflex.rocking.Foundation` or :class:`~rockflex.rocking.Podium`
+    system : :class:`~rockflex.model.rocking.Foundation` or :class:`~rockflex.model.rocking.Podium`
     record : ground motion (time [s], acceleration [m/s²]), linear between samples
     model : "full" (all N modes, Eq 3 / Eq 20) or "surrogate" (``modes`` modes, Eq 12 /
         Eq 23; default 1, the paper's 2DOF)
@@ -243,7 +256,7 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     series : keep the time series (peaks are always kept)
     energy : evaluate the energy balance (Gauss quadrature on the exact solution)
     rest_velocity : podium end-of-Zeno threshold [rad/s] (default
-        :data:`~rockflex.hybrid.ZENO_FRACTION` · θ_ov · √(−p²))
+        :data:`~rockflex.model.hybrid.ZENO_FRACTION` · θ_ov · √(−p²))
     """
     if not isinstance(record, Record):
         raise InputError("record", "must be a rockflex Record (see rockflex.read_record)")
@@ -283,7 +296,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         cap *= 4
     n_ev, overturned = out.n_events, out.overturned
     ev_t, ev_k, ev_p, ev_x = buf.events
-    w_in, w_d, loss, w_gross = (float(buf.work[i]) for i in (WORK_INPUT, WORK_DAMPING, WORK_IMPACT_LOSS, WORK_GROSS))
+    w_in, w_d, loss, w_gross = (float(buf.work[i])
+                                for i in (WORK_INPUT, WORK_DAMPING, WORK_IMPACT_LOSS, WORK_GROSS))
     x_end = buf.state
     t_ov = float(ev_t[n_ev - 1]) if overturned else None
     energy_terms = err = None
@@ -297,7 +311,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         err = abs(residual) / scale
         energy_terms["gross_input_work"] = w_gross
         energy_terms["residual"] = residual
-    sers = (buf.series, buf.series_pivot, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], out.n_samples) if series else None
+    sers = ((buf.series, buf.series_pivot, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], out.n_samples) if series
+            else None)
     peaks, counts = buf.peaks, buf.counts
     return Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
                     roof_displacement_max=float(peaks[PEAK_ROOF]), base_shear_max=float(peaks[PEAK_SHEAR]),

@@ -14,8 +14,12 @@
 
 The loop carries the discrete state in a :class:`~rockflex.engine.records.Mode`; the
 peaks and the work are accumulated by one helper each (:func:`update_peaks`,
-:func:`~rockflex.engine.energy.add_work`). All arrays are borrowed views
-(:mod:`.borrow`) of the caller's :class:`~rockflex.engine.records.Buffers` and records.
+:func:`~rockflex.engine.energy.add_work`).
+
+Speed. Every array is a borrowed view (:mod:`.borrow`) of the caller's records, so no
+reference counting is left in the loop. The steps taken at every sample are inlined
+into :func:`run` (``forceinline``; a call would pass their records' dozens of array
+structs); the steps taken at events are calls, which keeps the compiled loop small.
 """
 from __future__ import annotations
 
@@ -86,7 +90,8 @@ def run(time, accel, phases, contact, inertia, step, buffers):
     g_prev = contact.mo_ground * accel[0]
     r_prev = 0.0
     if abs(g_prev) > contact.m_r:                      # a record that starts above the threshold
-        n_ev, mode = lift_off(W_rock, buf.events, buf.counts, n_ev, time[0], -np.sign(g_prev), x, y, nk, mode)
+        n_ev, mode = lift_off(W_rock, buf.events, buf.counts, n_ev, time[0], -np.sign(g_prev), x, y, nk,
+                              mode)
     p = mode.phase
     ph = phase_views(phases, step, buf.workspace.zero, nk, p)
     done = record_sample(buf, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph.rows)
@@ -103,25 +108,27 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                 p = mode.phase
                 ph = phase_views(phases, step, buf.workspace.zero, nk, p)
             if tc == 0.0 and nominal and ph.fastable and not mode.fresh:
-                fast, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, inertia, step, buf, mode, g_prev,
-                                                                r_prev, u0, u1, h, slope)
+                fast, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, inertia, step, buf, mode,
+                                                                g_prev, r_prev, u0, u1, h, slope)
                 if fast:
                     g_prev, r_prev = g1, r1
                     break
             buf.counts[COUNT_GENERAL] += 1
             tau = h - tc
             uc = u0 + slope * tc
-            t_ev, g_ev, at_event, graze, mode = next_event(ph, contact, buf.workspace, mode, tau, uc, slope, u1)
+            t_ev, g_ev, at_event, graze, mode = next_event(ph, contact, buf.workspace, mode, tau, uc, slope,
+                                                           u1)
             if graze:
                 n_ev, mode = undo_uplift(phases.V[ROCK], phases.W[REST], buf.counts, n_ev, x, y, mode)
                 continue
             if t_ev < 0.0:
-                g_prev, r_prev = finish_substep(ph, contact, inertia, step, buf, p, mode.pivot, tau, uc, slope, u1)
+                g_prev, r_prev = finish_substep(ph, contact, inertia, step, buf, p, mode.pivot, tau, uc,
+                                                slope, u1)
                 mode = Mode(mode.phase, mode.pivot, False, mode.lifted, mode.armed)
                 break
             tc += t_ev
-            status, n_ev, mode = handle_event(ph, phases, contact, inertia, step, buf, n_ev, mode, g_ev, at_event,
-                                              t_ev, uc, slope, t0 + tc, u0 + slope * tc)
+            status, n_ev, mode = handle_event(ph, phases, contact, inertia, step, buf, n_ev, mode, g_ev,
+                                              at_event, t_ev, uc, slope, t0 + tc, u0 + slope * tc)
             if status != GO_ON:
                 return Outcome(status, n_ev, done, status == OK)
         done = record_sample(buf, j, mode.pivot, fast, th1, roof1, vb1, p, ph.rows)
@@ -137,9 +144,10 @@ def phase_views(phases, step, zero, nk, p):
     gam = phases.gam_rock[:m] if p == ROCK else zero[:m]
     Z = phases.Z_rock if p == ROCK else phases.Z_rest
     prop = Propagator(phases.lam[p, :m], phases.beta[p, :m], gam, Z)
-    nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m], phases.mo_rate_row[REST, :m],
-                     phases.mo_rate_beta[REST])
-    ev = EnergyView(step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m], phases.V[p, nk:, :m])
+    nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m],
+                     phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
+    ev = EnergyView(step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m],
+                    phases.V[p, nk:, :m])
     return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0)
 
 
@@ -164,7 +172,8 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
                                                                ws.ynew, u0, u1, h, slope)
         th1 = 0.0
     else:
-        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(nv, rows, c, sgn, g_prev, r_prev, ws.y, ws.ynew, u0, u1, h)
+        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(nv, rows, c, sgn, g_prev, r_prev, ws.y, ws.ynew,
+                                                        u0, u1, h)
         th1 = g1
     mode = Mode(mode.phase, sgn, mode.fresh, mode.lifted, armed)
     if suspect:
@@ -221,10 +230,11 @@ def next_event(ph, c, ws, mode, tau, uc, slope, u1):
     rows, prop, m = ph.rows, ph.prop, ph.m
     sgn = mode.pivot
     if mode.phase == REST:
-        t_ev, g_ev, armed = next_uplift(rows, prop, c, mode.armed, sgn, ws.y, ws.ynew, ws.work, tau, uc, slope, u1)
+        t_ev, g_ev, armed = next_uplift(rows, prop, c, mode.armed, sgn, ws.y, ws.ynew, ws.work, tau, uc,
+                                        slope, u1)
         return t_ev, g_ev, False, False, Mode(REST, sgn, mode.fresh, mode.lifted, armed)
-    t_ev, g_ev, at_event = next_rocking_event(rows, prop, c, sgn, mode.fresh, mode.lifted, ws.y, ws.ynew, ws.work,
-                                              m, tau, uc, slope, u1)
+    t_ev, g_ev, at_event = next_rocking_event(rows, prop, c, sgn, mode.fresh, mode.lifted, ws.y, ws.ynew,
+                                              ws.work, m, tau, uc, slope, u1)
     graze = mode.fresh and mode.lifted and g_ev < 0 and sgn * dot_re(rows[OUT_THETA], ws.ynew) <= 0.0
     return t_ev, g_ev, at_event, graze, mode
 
@@ -274,7 +284,8 @@ def next_rocking_event(rows, prop, c, sgn, fresh, lifted, y, ynew, work, m, tau,
     advance(prop, sgn, y, tau, uc, slope, ynew)
     for gk in range(GUARD_IMPACT, GUARD_OVERTURN + 1):
         g_end = guard(gk, rows, c, sgn, ynew, u1)
-        tt = first_crossing(gk, rows, prop, c, sgn, y, tau, uc, slope, g_end, fresh and gk == GUARD_IMPACT, work)
+        tt = first_crossing(gk, rows, prop, c, sgn, y, tau, uc, slope, g_end, fresh and gk == GUARD_IMPACT,
+                            work)
         if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
             t_ev, g_ev = tt, gk
     return t_ev, g_ev, False
@@ -320,12 +331,13 @@ def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, 
     W = phases.W
     nk = c.modes + 1
     if g_ev == GUARD_UPLIFT_LEFT or g_ev == GUARD_UPLIFT_RIGHT:
-        n_ev, mode = lift_off(W[ROCK], buf.events, buf.counts, n_ev, te, uplift_pivot(g_ev), x, ws.y, nk, mode)
+        n_ev, mode = lift_off(W[ROCK], buf.events, buf.counts, n_ev, te, uplift_pivot(g_ev), x, ws.y, nk,
+                              mode)
         return GO_ON, n_ev, mode
     if g_ev == GUARD_OVERTURN:
         return OK, overturn(c, buf.events, n_ev, te, sgn, x), mode
-    to_rest, n_ev = impact(rows[OUT_THETA_DOT], prop, W[ROCK], c, inertia, buf.events, buf.counts, n_ev, te, ue,
-                           sgn, x, ws.y, buf.work)
+    to_rest, n_ev = impact(rows[OUT_THETA_DOT], prop, W[ROCK], c, inertia, buf.events, buf.counts, n_ev, te,
+                           ue, sgn, x, ws.y, buf.work)
     if not to_rest:
         return GO_ON, n_ev, Mode(ROCK, -sgn, True, False, mode.armed)
     n_ev, mode = come_to_rest(W[ROCK], W[REST], phases.outputs[REST, OUT_MO], c, buf.events, buf.counts,

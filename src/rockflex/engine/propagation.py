@@ -97,7 +97,7 @@ def advance_dense(Z, sgn, y0, tau, uc, slope, out):
 def advance(prop, sgn, y0, tau, uc, slope, out):
     """out ← y(τ) from y0 by the phase's :class:`~rockflex.engine.records.Propagator`
     (see the module docstring); a dense phase by :func:`advance_dense`."""
-    lam, beta, gam, Z = prop        # unpacked whole at the top: the cheapest reference counting
+    lam, beta, gam, Z = prop
     if Z.shape[0] > 0:
         advance_dense(Z, sgn, y0, tau, uc, slope, out)
         return

@@ -25,10 +25,10 @@ import numpy as np
 
 from ..model.hybrid import HybridSystem, Phases
 
-__all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffers", "Propagator", "NominalView",
-           "EnergyView", "PhaseView", "Mode", "Outcome", "contact_record", "inertia_record", "empty_buffers", "PEAK_THETA", "PEAK_ROOF",
-           "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING",
-           "WORK_GROSS", "WORK_IMPACT_LOSS"]
+__all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffers", "Propagator",
+           "NominalView", "EnergyView", "PhaseView", "Mode", "Outcome", "contact_record", "inertia_record",
+           "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS",
+           "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
 
 # Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants
 PEAK_THETA, PEAK_ROOF, PEAK_SHEAR = 0, 1, 2
@@ -188,7 +188,7 @@ def contact_record(hs: HybridSystem) -> Contact:
 
 def inertia_record(hs: HybridSystem) -> Inertia:
     """The :class:`Inertia` record of a :class:`~rockflex.model.hybrid.HybridSystem`."""
-    return Inertia(np.ascontiguousarray(hs.M), np.ascontiguousarray(hs.damping_diag), np.ascontiguousarray(hs.lever))
+    return Inertia(*(np.ascontiguousarray(a) for a in (hs.M, hs.damping_diag, hs.lever)))
 
 
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool) -> Buffers:
@@ -196,5 +196,6 @@ def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: b
     size ``n`` and room for ``cap`` events."""
     events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
     workspace = Workspace(*(np.zeros(m, complex) for _ in range(4)))
-    return Buffers(store, energy, np.zeros((samples if store else 1, m), complex), np.zeros(samples if store else 1),
-                   events, np.zeros(n), np.zeros(3), np.zeros(3, np.int64), np.zeros(4), workspace)
+    kept = samples if store else 1
+    return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
+                   np.zeros(3), np.zeros(3, np.int64), np.zeros(4), workspace)

@@ -7,7 +7,7 @@ share it:
 
 - *rest* (pivot ``s = 0``, Eq 1): ``θ = θ̇ = 0``; ``q̈_n + 2ζω_n q̇_n + ω_n² q_n = −L^h_n ü_g``;
 - *rocking* about the right (``s = +1``) or left (``s = −1``) pivot (Eq 12 / Eq 23, in
-  the symmetric form of :meth:`~rockflex.rocking.RockingSystem.generalized_matrices`):
+  the symmetric form of :meth:`~rockflex.model.rocking.RockingSystem.generalized_matrices`):
   ``M z̈ + C ż + K z + s M_r e_θ = −e ü_g``.
 
 Each phase is ``ẋ = A x + b_g ü_g(t) + s b_r`` with ``ü_g`` linear between samples, so it
@@ -115,7 +115,7 @@ class HybridSystem:
 
     Attributes (SI units)
     ---------------------
-    system : the :class:`~rockflex.rocking.RockingSystem` it was made from
+    system : the :class:`~rockflex.model.rocking.RockingSystem` it was made from
     modes : k
     M, C, K, e : rocking-phase matrices and load vector, ``(k+1, k+1)`` / ``(k+1,)``
     A : (2, n, n) state matrices of the rest and rocking phases, ``n = 2(k+1)``
@@ -262,7 +262,8 @@ class HybridSystem:
             if cond[p] > CONDITION_LIMIT:
                 action = ("it is advanced by matrix exponentials instead (expm fallback)" if self.dense[p]
                           else "events may lose digits (propagation='eigen')")
-                notes.append(f"eigenbasis of the {name} phase is ill-conditioned (cond {cond[p]:.2e}); {action}")
+                notes.append(f"eigenbasis of the {name} phase is ill-conditioned (cond {cond[p]:.2e}); "
+                             f"{action}")
         return notes
 
     def kernel_arrays(self) -> Phases:
