@@ -29,9 +29,11 @@ from rockflex.studies.scaling import (
     log_misfit,
     p695_normalization_factors,
     period_grid,
+    recommended_period_range,
     record_group,
     record_spectra,
     record_spectrum,
+    rocking_period,
     scale_suite,
     select_records,
     usable_band,
@@ -184,6 +186,19 @@ def test_usable_band_from_the_p695_metadata():
     assert usable_band(get_record("FF01a"))[1] == pytest.approx(4.0)
     copy = Record(get_record("FF01a").time, get_record("FF01a").acceleration, name="mine")
     assert usable_band(copy)[1] == pytest.approx(copy.duration / 2)
+
+
+def test_rocking_period_is_housners():
+    """Housner (1963), BSSA 53(2): free rocking of a rigid block from θ₀ has the period
+    T = (4/p) cosh⁻¹(1/(1 − θ₀/α)). By hand for p = 2 rad/s (p² = −4 s⁻²) and θ₀/α = 0.5:
+    cosh⁻¹(2) = ln(2 + √3) = 1.316958, T = 2 · 1.316958 = 2.633916 s."""
+    assert rocking_period(-4.0, 0.5) == pytest.approx(2 * math.log(2 + math.sqrt(3)), rel=1e-12)
+    assert recommended_period_range(1.0) == (0.2, 2.0)
+    assert recommended_period_range(1.0, -4.0) == pytest.approx((0.2, 2.633916), rel=1e-6)
+    assert recommended_period_range(2.0, -4.0) == (0.4, 4.0)
+    for bad, match in [((1.0, 0.5), "p2: must be negative"), ((-4.0, 1.0), "amplitude_ratio")]:
+        with pytest.raises(InputError, match=match):
+            rocking_period(*bad)
 
 
 # ----------------------------------------------------------------------------- building blocks

@@ -29,7 +29,8 @@ __all__ = [
     "METHODS", "PERIOD_POINTS", "SAMPLES_PER_PERIOD", "DEFAULT_SCALE_LIMITS", "ASCE7_MIN_RECORDS",
     "ASCE7_RATIO", "ScaledSuite", "period_grid", "record_spectrum", "record_spectra",
     "usable_band", "record_group", "p695_normalization_factors", "log_fit_factor", "log_misfit",
-    "asce7_common_factor", "select_records", "scale_suite",
+    "asce7_common_factor", "select_records", "scale_suite", "rocking_period",
+    "recommended_period_range",
 ]
 
 METHODS = ("asce7", "sa", "fema-p695")
@@ -146,6 +147,46 @@ def record_spectra(records: Sequence[Record], periods, damping: float = _DAMPING
             hit = cache[key] = (rec, record_spectrum(rec, T, damping))
         rows.append(hit[1])
     return np.array(rows).reshape(len(rows), T.size)
+
+
+def rocking_period(p2: float, amplitude_ratio: float) -> float:
+    """Housner's (1963) free-rocking period at an amplitude, ``(4/p) cosh⁻¹(1/(1 − r))`` [s].
+
+    Parameters
+    ----------
+    p2 : float
+        The rocking phase's unstable eigenvalue p² [s⁻²] (< 0; ``rocking.p2`` of
+        ``rockflex modes``; −3g/(4R) for a rigid block), p = sqrt(−p²).
+    amplitude_ratio : float
+        r = θ₀/θ_ov in (0, 1): the amplitude over the overturning angle (α of a block).
+
+    Notes
+    -----
+    Exact for the linearized rigid block; for a flexible building it is the period of
+    the rocking coordinate alone, an estimate. It grows from 0 at r → 0 to ∞ at r → 1.
+    """
+    p2 = validate.number("p2", p2)
+    if p2 >= 0:
+        raise InputError("p2", f"must be negative (the unstable rocking eigenvalue), got {p2:g}")
+    r = validate.number("amplitude_ratio", amplitude_ratio)
+    if not 0 < r < 1:
+        raise InputError("amplitude_ratio", f"must be in (0, 1), got {r:g}")
+    return 4.0 / math.sqrt(-p2) * math.acosh(1.0 / (1.0 - r))
+
+
+def recommended_period_range(T1: float, p2: float | None = None,
+                             amplitude_ratio: float = 0.5) -> tuple[float, float]:
+    """Period range [s] for scaling records for a rocking system (docs/hazard.md §4).
+
+    ``[0.2 T1, max(2 T1, T_r)]``: ASCE 7-16 §16.2.3.1's range, its upper end raised to
+    the free-rocking period :func:`rocking_period` at ``amplitude_ratio`` when p² is
+    given (rocking, not the fixed-base T1, then governs the long-period demand).
+    """
+    t1 = validate.positive("T1", T1)
+    hi = 2.0 * t1
+    if p2 is not None:
+        hi = max(hi, rocking_period(p2, amplitude_ratio))
+    return 0.2 * t1, hi
 
 
 # ----------------------------------------------------------------------------- records
