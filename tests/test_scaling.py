@@ -167,6 +167,15 @@ def test_period_grid_is_log_spaced_with_both_ends():
     assert T.size == scaling.PERIOD_POINTS == 100
     assert T[0] == pytest.approx(0.2) and T[-1] == pytest.approx(2.0)
     np.testing.assert_allclose(np.diff(np.log(T)), math.log(10) / 99)
+    with_corner = period_grid((0.2, 2.0), 100, extra=(0.1, 0.6, 2.0, 8.0))
+    assert with_corner.size == 101 and 0.6 in with_corner and np.all(np.diff(with_corner) > 0)
+
+
+def test_grid_holds_the_targets_corners():
+    """ASCE 7-16 §11.4.6: TS = SD1/SDS is a kink of the target, where the ratio of a smooth
+    mean to the target can be smallest; the scaling grid holds it (MCE_R: TS = 0.6 s)."""
+    s = scale_suite(MCE_R, {"select": 11}, 0.5, points=30)
+    assert 0.6 in s.periods and 0.12 in s.periods
 
 
 def test_usable_band_from_the_p695_metadata():

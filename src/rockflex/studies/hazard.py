@@ -63,6 +63,10 @@ class TargetSpectrum:
         Periods [s] where the spectrum is defined, ``(0, inf)`` for the code formulas.
     function : callable
         ``f(T: ndarray[s]) -> ndarray[g]`` on periods inside ``period_limits``.
+    corners : tuple of float
+        Periods [s] where the spectrum has a kink (T0, TS, TL; T_B, T_C, T_D; a table's
+        nodes): a period grid should hold the ones in its range, since the ratio of a
+        smooth spectrum to the target can be smallest exactly there.
     """
 
     kind: str
@@ -70,6 +74,7 @@ class TargetSpectrum:
     parameters: Mapping
     period_limits: tuple[float, float]
     function: Callable[[np.ndarray], np.ndarray] = field(repr=False)
+    corners: tuple = ()
 
     def sa(self, periods, *, field: str = "periods") -> np.ndarray:
         """Target pseudo-acceleration [g] at ``periods`` [s].
@@ -142,7 +147,8 @@ def asce7_spectrum(SDS: float, SD1: float, TL: float, level: str = "design", *,
     clause = "§11.4.7 MCE_R (1.5 × §11.4.6 design)" if lvl == "MCE_R" else "§11.4.6 design"
     return TargetSpectrum(
         "asce7", f"ASCE 7-16 {clause} spectrum, SDS = {sds:g} g, SD1 = {sd1:g} g, TL = {tl:g} s",
-        MappingProxyType({"SDS": sds, "SD1": sd1, "TL": tl, "level": lvl}), (0.0, math.inf), sa)
+        MappingProxyType({"SDS": sds, "SD1": sd1, "TL": tl, "level": lvl}), (0.0, math.inf), sa,
+        (0.2 * ts, ts, tl))
 
 
 def _two_period(T, sds, sd1, tl):
@@ -199,7 +205,8 @@ def fema_p695_spectrum(sdc: str, level: str = "MCE", TL: float = 4.0, *,
     return TargetSpectrum(
         "fema-p695", f"FEMA P695 SDC {name} {lvl} spectrum ({short} = {s_s:g} g, {one} = {s_1:g} g,"
                      f" TL = {tl:g} s)",
-        MappingProxyType({"sdc": name, "level": lvl, "TL": tl}), (0.0, math.inf), sa)
+        MappingProxyType({"sdc": name, "level": lvl, "TL": tl}), (0.0, math.inf), sa,
+        (0.2 * s_1 / s_s, s_1 / s_s, tl))
 
 
 def eurocode8_spectrum(ag: float, ground: str, type: int = 1, importance: float = 1.0, *,
@@ -254,7 +261,8 @@ def eurocode8_spectrum(ag: float, ground: str, type: int = 1, importance: float 
     return TargetSpectrum(
         "eurocode8", f"EN 1998-1 §3.2.2.2 Type {kind} elastic spectrum, ground {g}, agR = {agr:g} g, "
                      f"γI = {gamma:g} (S = {s:g}, TB = {tb:g} s, TC = {tc:g} s, TD = {td:g} s)",
-        MappingProxyType({"ag": agr, "ground": g, "type": kind, "importance": gamma}), (0.0, te), sa)
+        MappingProxyType({"ag": agr, "ground": g, "type": kind, "importance": gamma}), (0.0, te), sa,
+        (tb, tc, td))
 
 
 def table_spectrum(periods, sa, *, field: str = "hazard", source: str = "") -> TargetSpectrum:
@@ -299,7 +307,7 @@ def table_spectrum(periods, sa, *, field: str = "hazard", source: str = "") -> T
     return TargetSpectrum(
         "table", f"tabulated spectrum{where}, {T.size} points, {T[0]:g}–{T[-1]:g} s",
         MappingProxyType({"periods": T.tolist(), "sa": S.tolist()}), (float(T[0]), float(T[-1])),
-        curve)
+        curve, tuple(T.tolist()))
 
 
 def read_spectrum_table(path, *, field: str = "hazard.file") -> tuple[np.ndarray, np.ndarray]:

@@ -38,8 +38,9 @@ METHODS = ("asce7", "sa", "fema-p695")
 
 PERIOD_POINTS = 100
 """Periods of the scaling grid: log-spaced over the period range, ends included (a step
-of 2.3 % in T over a range of 10:1, finer than the spectra's own wiggles of most records
-need; raise it with ``points=`` where the 90 % rule must hold between finer periods)."""
+of 2.3 % in T over a range of 10:1), plus the target's corner periods inside the range
+(where the ratio to the target has its kinks). Raise it with ``points=`` where the 90 %
+rule must hold between finer periods."""
 
 SAMPLES_PER_PERIOD = 40
 """A record's spectrum at a period T shorter than this many record steps is computed on
@@ -61,19 +62,22 @@ _DAMPING = 0.05
 
 
 # ----------------------------------------------------------------------------- spectra
-def period_grid(period_range, points: int = PERIOD_POINTS) -> np.ndarray:
-    """Log-spaced periods over ``period_range = (lo, hi)`` [s], both ends included.
+def period_grid(period_range, points: int = PERIOD_POINTS, extra=()) -> np.ndarray:
+    """Log-spaced periods over ``period_range = (lo, hi)`` [s], both ends included, and
+    the periods of ``extra`` that lie strictly inside (e.g. a target's corners).
 
     Returns
     -------
-    ndarray, shape (points,) [s]
+    ndarray, shape (points + number of extra periods inside,) [s], increasing
     """
     lo, hi = (float(x) for x in period_range)
     n = int(points)
     if not (0 < lo < hi and math.isfinite(hi)) or n < 2:
         raise InputError("period_range", f"need 0 < lo < hi and at least 2 points, got "
                                          f"[{lo:g}, {hi:g}] and {n}")
-    return np.geomspace(lo, hi, n)
+    grid = np.geomspace(lo, hi, n)
+    inside = [float(t) for t in extra if lo < t < hi and np.min(np.abs(grid / t - 1)) > 1e-9]
+    return np.unique(np.concatenate([grid, inside])) if inside else grid
 
 
 def _refined(record: Record, k: int) -> Record:
@@ -580,7 +584,7 @@ def scale_suite(target, records_spec: Mapping, T1: float, *, field: str = "recor
         tgt.sa(anchor, field=f"{field}.period" if method == "sa" else "T1")
     if method == "fema-p695" and not 0.25 <= t1 <= 5.0:
         notes.append(f"T1 = {t1:g} s is outside 0.25–5 s, where FEMA P695 Table A-3 gives SNRT")
-    periods = period_grid(prange, points)
+    periods = period_grid(prange, points, tgt.corners)
     target_sa = tgt.sa(periods, field=f"{field}.period_range")
 
     # -- records, and the periods each can be used at
