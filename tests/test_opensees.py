@@ -13,7 +13,11 @@ Only the guard below skips: CI installs openseespy, so these tests really run th
 """
 from __future__ import annotations
 
+import ast
 import concurrent.futures
+import subprocess
+import sys
+from importlib.resources import files
 
 import numpy as np
 import pytest
@@ -27,8 +31,8 @@ TIMEOUT = 300
 
 
 def foundation(kind: str, stories: int = 3, period: float = 0.3, aspect: float = 4.0):
-    return rf.system_from_dict({"building": {"kind": kind, "stories": stories, "period": period, "damping": 0.05},
-                                "base": {"kind": "foundation", "aspect_ratio": aspect}})
+    building = {"kind": kind, "stories": stories, "period": period, "damping": 0.05}
+    return rf.system_from_dict({"building": building, "base": {"kind": "foundation", "aspect_ratio": aspect}})
 
 
 def custom_foundation():
@@ -192,3 +196,68 @@ def test_export_writes_a_script(tmp_path):
     assert text.startswith("#!/usr/bin/env python3") and "import openseespy.opensees as ops" in text
     compile(text, str(path), "exec")
     assert "rockflex" not in [line.split()[1] for line in text.splitlines() if line.startswith("import ")]
+
+
+BEGIN = "# --- MODEL: begin (export_opensees replaces the lines down to the end marker) ---\n"
+END = "# --- MODEL: end ---\n"
+
+
+def shipped_script() -> str:
+    """rockflex/opensees/script.py, read as package data the way the exporter reads it."""
+    return files("rockflex.opensees").joinpath("script.py").read_text(encoding="utf-8")
+
+
+def model_block(text: str) -> str:
+    """The lines between the MODEL markers."""
+    assert text.count(BEGIN) == 1 and text.count(END) == 1
+    return text.split(BEGIN)[1].split(END)[0]
+
+
+def model_literal(text: str) -> dict:
+    """The value of ``MODEL = {...}`` in a script's MODEL block."""
+    (assign,) = [n for n in ast.parse(model_block(text)).body if isinstance(n, ast.Assign)]
+    assert [t.id for t in assign.targets] == ["MODEL"]
+    return ast.literal_eval(assign.value)
+
+
+def test_exported_script_is_the_shipped_script_with_its_model_block_filled():
+    """model_script changes script.py between the markers only; the block it writes holds
+    the version and the numbers of opensees_model, exactly (the literal parses back)."""
+    from rockflex.version import __version__
+    shipped = shipped_script()
+    for s, options in ((foundation("flexural", stories=5), {}), (custom_foundation(), {"gravity": "p-delta"}),
+                       (foundation("shear"), {"contact_stiffness": 5e9, "damping": "modal"})):
+        text = model_script(s, **options)
+        assert text.split(BEGIN)[0] == shipped.split(BEGIN)[0]
+        assert text.split(END)[1] == shipped.split(END)[1]
+        assert f"# Written by rockflex {__version__} " in model_block(text)
+        assert model_literal(text) == opensees_model(s, **options)
+
+
+def test_shipped_script_holds_the_example_it_says():
+    """The example block of script.py is the export of the 3-story shear building
+    ``foundation("shear")`` (to rounding: eigenvectors may differ in the last bits between
+    LAPACK builds). Regenerate it with rockflex.opensees.export._literal when the
+    exporter's numbers change."""
+    ours, theirs = model_literal(shipped_script()), opensees_model(foundation("shear"))
+    assert ours.keys() == theirs.keys()
+    for key, value in theirs.items():
+        if isinstance(value, (str, type(None))):
+            assert ours[key] == value, key
+        else:
+            np.testing.assert_allclose(np.array(ours[key], dtype=float), np.array(value, dtype=float),
+                                       rtol=1e-9, atol=1e-6, err_msg=key)
+
+
+def test_shipped_script_runs_and_rockflex_never_imports_it(tmp_path):
+    """script.py is read as text only (it imports openseespy at top level) and runs as it
+    is in OpenSeesPy: the fixed-base periods of its example system."""
+    code = ("import sys, rockflex, rockflex.opensees as o\n"
+            "o.export_opensees(rockflex.load_system('section4-foundation'), sys.argv[1])\n"
+            "print('rockflex.opensees.script' in sys.modules, 'openseespy' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "model.py")],
+                         capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
+    script = files("rockflex.opensees").joinpath("script.py")
+    periods = run_model(script, timeout=TIMEOUT)["periods"]
+    np.testing.assert_allclose(periods, foundation("shear").building.modes.periods, rtol=1e-6, atol=0)
