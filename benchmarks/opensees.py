@@ -84,7 +84,8 @@ def cut_record(name: str) -> rf.Record:
     ia = np.cumsum(rec.acceleration**2)
     end = rec.time[np.searchsorted(ia, 0.95 * ia[-1])] + 5.0
     keep = rec.time <= end
-    return rf.Record(rec.time[keep], rec.acceleration[keep], name=rec.name, event=rec.event, station=rec.station)
+    return rf.Record(rec.time[keep], rec.acceleration[keep], name=rec.name, event=rec.event,
+                     station=rec.station)
 
 
 def uplift_scale(system, record, rel: float = 1e-3) -> float:
@@ -201,7 +202,8 @@ def free_rocking(folder: Path, workers: int) -> dict:
     out.update(pool_map(_series_peaks, jobs, workers))
     for k in ("rockflex", "elastic", "damped"):
         peaks = [p[1] for p in out[k]["theta_peaks"] if p[0] > 1.0 and p[1] > 0.05 * resp.theta_max]
-        out[k]["decay_per_half_cycle"] = float(np.exp(np.mean(np.diff(np.log(peaks))))) if len(peaks) > 1 else None
+        out[k]["decay_per_half_cycle"] = (float(np.exp(np.mean(np.diff(np.log(peaks)))))
+                                          if len(peaks) > 1 else None)
     return out
 
 
@@ -358,16 +360,20 @@ def main(argv=None):
             _, seconds_energy = time_rockflex(system, rec, scale, max(1, args.repeat // 2), energy=True)
             seconds_engine = time_engine(system, rec, scale, args.repeat)
             n_min, tensile = pivot_reaction(system, rec, scale)
-            cases.append({"building": label, "record": name, "scale": scale, "stories": system.building.stories,
+            cases.append({"building": label, "record": name, "scale": scale,
+                          "stories": system.building.stories,
                           "theta_overturning": system.overturning_angle,
-                          "rockflex": {"theta_max": resp.theta_max, "roof_displacement_max": resp.roof_displacement_max,
+                          "rockflex": {"theta_max": resp.theta_max,
+                                       "roof_displacement_max": resp.roof_displacement_max,
                                        "seconds": seconds, "seconds_with_energy": seconds_energy,
                                        "seconds_engine": seconds_engine, "pivot_reaction_min": n_min,
                                        "pivot_tensile_at": tensile,
-                                       "uplifts": resp.uplifts, "impacts": resp.impacts, "overturned": resp.overturned},
+                                       "uplifts": resp.uplifts, "impacts": resp.impacts,
+                                       "overturned": resp.overturned},
                           "_scripts": scripts, "_record": record_files[name], "_dt": rec.dt,
                           "_system": system, "_rec": rec})
-    print(f"rockflex done ({len(cases)} cases) in {time.perf_counter() - started:.0f} s; OpenSees ...", flush=True)
+    print(f"rockflex done ({len(cases)} cases) in {time.perf_counter() - started:.0f} s; OpenSees ...",
+          flush=True)
 
     jobs = {}
     for i, c in enumerate(cases):
@@ -386,7 +392,8 @@ def main(argv=None):
     for i, d in parted.items():
         cases[i]["divergence"] = {k: v for k, v in d.items() if not k.startswith("_")}
     worst = max(range(len(cases)),
-                key=lambda i: abs(cases[i]["opensees_default"]["theta_max"] / cases[i]["rockflex"]["theta_max"] - 1))
+                key=lambda i: abs(cases[i]["opensees_default"]["theta_max"]
+                                  / cases[i]["rockflex"]["theta_max"] - 1))
     worst_png = out_png.with_name(out_png.stem + "-worst" + out_png.suffix)
     worst_case_figure(cases[worst], parted.get(worst) or divergence(cases[worst]), worst_png)
     print(f"divergence checks done in {time.perf_counter() - started:.0f} s", flush=True)
@@ -407,7 +414,8 @@ def main(argv=None):
                         "tolerance": TOLERANCE, "jobs": args.jobs, "openseespy": _openseespy_version(),
                         "cpus": os.cpu_count(), "wall_seconds": time.perf_counter() - started}}
     out_json.write_text(json.dumps(doc, indent=1, default=float))
-    print(f"figures: {out_png}, {worst_png}   numbers: {out_json}   total {time.perf_counter() - started:.0f} s")
+    print(f"figures: {out_png}, {worst_png}   numbers: {out_json}   "
+          f"total {time.perf_counter() - started:.0f} s")
 
 
 def _openseespy_version():
@@ -467,7 +475,8 @@ def summarize(cases) -> dict:
         roof = np.array([c[f"opensees_{v}"]["roof_displacement_max"] / c["rockflex"]["roof_displacement_max"]
                          for c in sel])
         speed = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds"] for c in sel])
-        speed_e = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds_with_energy"] for c in sel])
+        speed_e = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds_with_energy"]
+                            for c in sel])
         speed_g = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds_engine"] for c in sel])
         tensile = np.array([c["rockflex"]["pivot_tensile_at"] is not None for c in sel])
         out[v] = {"cases": len(sel), "converged": int(sum(c[f"opensees_{v}"]["converged"] for c in sel)),
@@ -478,13 +487,16 @@ def summarize(cases) -> dict:
                   "theta_within_2pct": int(np.sum(np.abs(th - 1) <= 0.02)),
                   "roof_ratio_min": roof.min(), "roof_ratio_max": roof.max(),
                   "roof_ratio_median": float(np.median(roof)),
-                  "speedup_min": speed.min(), "speedup_median": float(np.median(speed)), "speedup_max": speed.max(),
-                  "speedup_with_energy_min": speed_e.min(), "speedup_with_energy_median": float(np.median(speed_e)),
+                  "speedup_min": speed.min(), "speedup_median": float(np.median(speed)),
+                  "speedup_max": speed.max(),
+                  "speedup_with_energy_min": speed_e.min(),
+                  "speedup_with_energy_median": float(np.median(speed_e)),
                   "speedup_engine_min": speed_g.min(), "speedup_engine_median": float(np.median(speed_g)),
                   "pivot_tensile_cases": int(tensile.sum()),
                   "theta_within_2pct_compressive_pivot": int(np.sum((np.abs(th - 1) <= 0.02) & ~tensile)),
                   "theta_within_2pct_tensile_pivot": int(np.sum((np.abs(th - 1) <= 0.02) & tensile)),
-                  "theta_worst_compressive_pivot": float(np.max(np.abs(th[~tensile] - 1))) if (~tensile).any() else None}
+                  "theta_worst_compressive_pivot": (float(np.max(np.abs(th[~tensile] - 1)))
+                                                    if (~tensile).any() else None)}
     return out
 
 
@@ -500,20 +512,25 @@ def report(cases, summary, studies):
         el = f"{e['theta_max'] / r['theta_max']:7.3f}" if e else f"{'':7}"
         flag = "" if d["converged"] and (e is None or e["converged"]) else "  (dt not converged)"
         print(f"{c['building']:<22} {c['record']:<6} {c['scale']:6.2f} {r['theta_max']:10.3e} "
-              f"{d['theta_max']:10.3e} {d['theta_max'] / r['theta_max']:6.3f} {el} {r['roof_displacement_max']:8.4f} "
+              f"{d['theta_max']:10.3e} {d['theta_max'] / r['theta_max']:6.3f} {el} "
+              f"{r['roof_displacement_max']:8.4f} "
               f"{d['roof_displacement_max'] / r['roof_displacement_max']:6.3f} {d['dt']:8.2e} "
-              f"{1e3 * r['seconds']:8.2f} {d['seconds']:7.2f} {d['seconds'] / r['seconds']:8.0f} {r['impacts']:7d} "
-              + (f"{r['pivot_reaction_min']:6.2f}" if r["pivot_reaction_min"] is not None else f"{'':6}") + flag)
+              f"{1e3 * r['seconds']:8.2f} {d['seconds']:7.2f} {d['seconds'] / r['seconds']:8.0f} "
+              f"{r['impacts']:7d} "
+              + (f"{r['pivot_reaction_min']:6.2f}" if r["pivot_reaction_min"] is not None else f"{'':6}")
+              + flag)
     for v, s in summary.items():
         print(f"OpenSees {v:<8} ({s['cases']} cases, {s['converged']} converged): θ ratio "
               f"{s['theta_ratio_min']:.3f}–{s['theta_ratio_max']:.3f} (median {s['theta_ratio_median']:.3f}; "
               f"{s['theta_within_2pct']} within 2 %, {s['theta_within_20pct']} within 20 %); roof ratio "
               f"{s['roof_ratio_min']:.3f}–{s['roof_ratio_max']:.3f}; speed-up {s['speedup_min']:.0f}–"
               f"{s['speedup_max']:.0f} (median {s['speedup_median']:.0f}; with rockflex's energy balance "
-              f"{s['speedup_with_energy_min']:.0f}, median {s['speedup_with_energy_median']:.0f}; rockflex's engine "
+              f"{s['speedup_with_energy_min']:.0f}, median {s['speedup_with_energy_median']:.0f}; "
+              f"rockflex's engine "
               f"alone {s['speedup_engine_min']:.0f}, median {s['speedup_engine_median']:.0f})")
-        print(f"    {s['pivot_tensile_cases']} cases where rockflex's pivot reaction turns tensile (N_min < 0); "
-              f"within 2 %: {s['theta_within_2pct_compressive_pivot']} of {s['cases'] - s['pivot_tensile_cases']} "
+        print(f"    {s['pivot_tensile_cases']} cases where rockflex's pivot reaction turns tensile "
+              f"(N_min < 0); within 2 %: {s['theta_within_2pct_compressive_pivot']} of "
+              f"{s['cases'] - s['pivot_tensile_cases']} "
               f"with N > 0, {s['theta_within_2pct_tensile_pivot']} of {s['pivot_tensile_cases']} with N < 0; "
               f"worst with N > 0: {s['theta_worst_compressive_pivot']:.3f}")
     parted = [c for c in cases if "divergence" in c]
@@ -524,9 +541,11 @@ def report(cases, summary, studies):
             if d.get("time") is None:
                 print(f"  {c['building']}, {c['record']}: never by 5 %")
                 continue
-            line = f"  {c['building']}, {c['record']}: at t = {d['time']:.3f} s, after {d['impacts_before']} impacts"
+            line = (f"  {c['building']}, {c['record']}: at t = {d['time']:.3f} s, "
+                    f"after {d['impacts_before']} impacts")
             if c["rockflex"]["pivot_tensile_at"] is not None:
-                line += (f"; rockflex's pivot reaction tensile from t = {c['rockflex']['pivot_tensile_at']:.3f} s "
+                line += (f"; rockflex's pivot reaction tensile from "
+                         f"t = {c['rockflex']['pivot_tensile_at']:.3f} s "
                          f"(min N/m_t g = {c['rockflex']['pivot_reaction_min']:.2f})")
             if d.get("last_impact") is not None:
                 line += f"; {1e3 * d['after_impact']:.0f} ms after the impact at {d['last_impact']:.3f} s"
@@ -546,7 +565,8 @@ def report(cases, summary, studies):
                              f"{c[v]['dt']:8.1e}")
             print(f"{v:<40} " + " ".join(cells))
         fr = studies["free_rocking"]
-        print(f"\nFree rocking after a pulse ({fr['system']}, m_t B²/I_θ = {fr['vertical_energy_fraction']:.3f}): "
+        print(f"\nFree rocking after a pulse ({fr['system']}, "
+              f"m_t B²/I_θ = {fr['vertical_energy_fraction']:.3f}): "
               "successive peaks of |θ| [rad] at [s]; mean ratio of successive peaks")
         for k in ("rockflex", "elastic", "damped"):
             peaks = fr[k]["theta_peaks"]
@@ -583,8 +603,10 @@ def figure(cases, path: Path):
         ax.plot(grid, grid, "k-", lw=0.8)
         ax.fill_between(grid, grid * (1 - AGREEMENT), grid * (1 + AGREEMENT), color="0.85", zorder=0,
                         label="±20 %")
-        ax.set_xscale("log"); ax.set_yscale("log")
-        ax.set_xlim(lo, hi); ax.set_ylim(lo, hi)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(lo, hi)
         ax.set_xlabel(f"rockflex full model: {label}")
         ax.set_ylabel(f"OpenSees: {label}")
         ax.grid(True, which="both", lw=0.3)

@@ -18,14 +18,15 @@ import tempfile
 import tomllib
 
 import atheris
+
 # third-party libraries first, so that only rockflex's own code is instrumented
 import numba  # noqa: F401
 import numpy  # noqa: F401
+import rich  # noqa: F401
 import scipy.linalg  # noqa: F401
 import scipy.optimize  # noqa: F401
 import scipy.signal  # noqa: F401
 import xarray  # noqa: F401
-import rich  # noqa: F401
 
 with atheris.instrument_imports(include=["rockflex"]):
     import rockflex as rf

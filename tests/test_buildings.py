@@ -3,9 +3,8 @@ import numpy as np
 import pytest
 
 import rockflex as rf
-from rockflex.model.buildings import modal_properties
-
 from conftest import nonuniform_custom
+from rockflex.model.buildings import modal_properties
 
 
 @pytest.mark.parametrize("kind", ["shear", "flexural"])
@@ -86,5 +85,6 @@ def test_damping_is_modal_superposition(custom_building):
 def test_custom_period_rescales_stiffness(custom_building):
     b = custom_building.with_period(2.0)
     assert b.modes.periods[0] == pytest.approx(2.0, rel=1e-12)
-    np.testing.assert_allclose(b.stiffness, custom_building.stiffness * (custom_building.modes.periods[0] / 2.0) ** 2,
+    np.testing.assert_allclose(b.stiffness,
+                               custom_building.stiffness * (custom_building.modes.periods[0] / 2.0) ** 2,
                                rtol=1e-12, atol=0)

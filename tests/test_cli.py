@@ -63,7 +63,8 @@ aspect_ratio = 5.0
 gamma = 10.0
 eta = 10.0
 """
-CUSTOM = {"building": {"kind": "custom", "mass": [1.0e5, 2.0e5], "stiffness": [[3.0e7, -1.0e7], [-1.0e7, 1.0e7]],
+CUSTOM = {"building": {"kind": "custom", "mass": [1.0e5, 2.0e5],
+                       "stiffness": [[3.0e7, -1.0e7], [-1.0e7, 1.0e7]],
                        "heights": [3.0, 6.0]},
           "base": {"kind": "foundation", "half_width": 2.0}}
 
@@ -209,12 +210,14 @@ def test_presets(modes_runs):
 # ----------------------------------------------------------------------------------
 
 SIM_RUNS = {
-    "foundation": ("foundation.json", ["--record", "sine.txt", "--json", "--out", "series.csv", "--plot", "fig.png"],
+    "foundation": ("foundation.json",
+                   ["--record", "sine.txt", "--json", "--out", "series.csv", "--plot", "fig.png"],
                    "surrogate", 1),
     "podium": ("podium.toml", ["--record", "sine.txt", "--json", "--model", "full", "--out", "series.npz"],
                "full", 10),
     "podium-netcdf": ("section4-podium", ["--record", "sine-one-column.txt", "--dt", "0.01", "--modes", "2",
-                                          "--scale", "2", "--json", "--out", "series.nc", "--plot", "fig.svg"],
+                                          "--scale", "2", "--json", "--out", "series.nc",
+                                          "--plot", "fig.svg"],
                       "surrogate", 2),
 }
 
@@ -340,7 +343,8 @@ BAD = [
     ("unknown-option", "foundation.json", ["--frobnicate"], "--frobnicate", False),
     ("modes-not-a-number", "foundation.json", ["--modes", "abc"], "--modes", False),
 ]
-MISSING_RECORD_OPTION = ("missing-record-option", ["simulate", "foundation.json", "--json", "--out", "out.csv"],
+MISSING_RECORD_OPTION = ("missing-record-option",
+                         ["simulate", "foundation.json", "--json", "--out", "out.csv"],
                          "--record", False)
 
 

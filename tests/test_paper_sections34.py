@@ -136,7 +136,8 @@ def test_section4_yim_chopra(runs):
         p = yc[k]["podium"]
         assert p["two_dof_N"] > p["full_N"]
         # rocking isolates: both below the fixed-base peak
-        assert p["full_N"] < p["fixed_base_N"] and yc[k]["foundation"]["full_N"] < yc[k]["foundation"]["fixed_base_N"]
+        assert (p["full_N"] < p["fixed_base_N"]
+                and yc[k]["foundation"]["full_N"] < yc[k]["foundation"]["fixed_base_N"])
 
 
 def test_section4_base_shear_sums(runs):

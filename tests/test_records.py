@@ -6,10 +6,19 @@ import math
 import numpy as np
 import pytest
 
-from rockflex.errors import InputError
 from rockflex.constants import G
-from rockflex.io.records import (Record, cycloidal_pulse, get_record, list_records, load,
-                              read_record, ricker, sine_pulse, suite_records)
+from rockflex.errors import InputError
+from rockflex.io.records import (
+    Record,
+    cycloidal_pulse,
+    get_record,
+    list_records,
+    load,
+    read_record,
+    ricker,
+    sine_pulse,
+    suite_records,
+)
 
 ACC_G = np.array([0.0, 1.25e-3, -2.5e-3, 0.1234567, -0.4258996, 3.0e-2, 0.0, -1.0e-4,
                   5.5e-5, 2.0e-1, -7.5e-3])

@@ -364,7 +364,7 @@ def test_energy_between_and_at_impacts(base, amplitude, rest_velocity):
     if base["kind"] == "foundation":
         # VVEL loses exactly the vertical kinetic energy 1/2 m_t B^2 theta'^2 (Eq 4 = Eq 5)
         m_t = m.sum() + base["mass"]
-        for (t_e, kind, _), (before, after) in events:
+        for (_t_e, kind, _), (before, after) in events:
             if kind == "impact":
                 loss = energy(before, m, k, h, base) - energy(after, m, k, h, base)
                 assert loss == pytest.approx(0.5 * m_t * base["half_width"] ** 2
@@ -422,7 +422,7 @@ def test_every_uplift_satisfies_the_guard(base, period, amplitude, rest_velocity
     M_r = base_numbers(m, h, base)[0]
     n = m.size
     immediate = 0
-    for i, ((t_e, kind, pivot), (before, after)) in enumerate(
+    for i, ((t_e, kind, pivot), (_before, after)) in enumerate(
             zip(res["events"], res["event_states"])):
         if kind != "uplift":
             continue

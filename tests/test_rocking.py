@@ -4,9 +4,8 @@ import pytest
 import scipy.linalg
 
 import rockflex as rf
-from rockflex.constants import G
-
 from conftest import nonuniform_custom
+from rockflex.constants import G
 
 
 def test_foundation_quantities_by_hand(custom_building):

@@ -242,7 +242,8 @@ def test_custom_period_rescales_stiffness_uniformly():
 def test_frame_limits_are_shear_and_flexural():
     """ρ → ∞ is the shear building, ρ → 0 the flexural one (DESIGN.md §1 note 11)."""
     def periods(b):
-        return rf.system_from_dict({"building": b, "base": {"kind": "foundation", "aspect_ratio": 5}}).building.modes.periods
+        return (rf.system_from_dict({"building": b, "base": {"kind": "foundation", "aspect_ratio": 5}})
+                .building.modes.periods)
     common = {"stories": 6, "period": 1.0}
     shear = periods({"kind": "shear", **common})
     flex = periods({"kind": "flexural", **common})
@@ -320,7 +321,8 @@ def test_preset_returns_a_copy():
 
 def test_system_to_dict_round_trip():
     for basename in ("foundation-aspect", "podium-gamma-eta"):
-        s = rf.system_from_dict({"building": copy.deepcopy(BUILDINGS["frame"]), "base": copy.deepcopy(BASES[basename])})
+        s = rf.system_from_dict({"building": copy.deepcopy(BUILDINGS["frame"]),
+                                 "base": copy.deepcopy(BASES[basename])})
         t = rf.system_from_dict(rf.system_to_dict(s))
         assert t.p2 == pytest.approx(s.p2, rel=1e-12)
         assert t.overturning_angle == pytest.approx(s.overturning_angle, rel=1e-12)
@@ -389,7 +391,8 @@ SHEAR = {"building": {"kind": "shear", "stories": 4, "period": 0.5, "story_heigh
          "base": {"kind": "foundation", "aspect_ratio": 5.0, "mass": 1.0e5}}
 FRAME = {"building": {"kind": "frame", "stories": 4, "period": 0.5, "beam_column_ratio": 0.5},
          "base": {"kind": "foundation", "half_width": 2.0}}
-CUSTOM = {"building": {"kind": "custom", "mass": [1.0e5, 2.0e5], "stiffness": [[3.0e7, -1.0e7], [-1.0e7, 1.0e7]],
+CUSTOM = {"building": {"kind": "custom", "mass": [1.0e5, 2.0e5],
+                       "stiffness": [[3.0e7, -1.0e7], [-1.0e7, 1.0e7]],
                        "heights": [3.0, 6.0], "period": 0.4, "damping": 0.05},
           "base": {"kind": "foundation", "half_width": 2.0}}
 PODIUM = {"building": {"kind": "shear", "stories": 4, "period": 0.5},
@@ -461,7 +464,8 @@ BAD = [
     ("stiffness-3x2", edit(CUSTOM, ((B, "stiffness"), [[3.0e7, -1.0e7], [-1.0e7, 1.0e7], [0, 0]])),
      "building.stiffness"),
     ("stiffness-ragged", edit(CUSTOM, ((B, "stiffness"), [[3.0e7, -1.0e7], [-1.0e7]])), "building.stiffness"),
-    ("stiffness-flat", edit(CUSTOM, ((B, "stiffness"), [3.0e7, -1.0e7, -1.0e7, 1.0e7])), "building.stiffness"),
+    ("stiffness-flat", edit(CUSTOM, ((B, "stiffness"), [3.0e7, -1.0e7, -1.0e7, 1.0e7])),
+     "building.stiffness"),
     ("stiffness-scalar", edit(CUSTOM, ((B, "stiffness"), 1.0e7)), "building.stiffness"),
     ("stiffness-text", edit(CUSTOM, ((B, "stiffness"), [["a", 0], [0, 1]])), "building.stiffness"),
     # heights
@@ -480,9 +484,11 @@ BAD = [
     ("podium-aspect_ratio-zero", edit(PODIUM, ((BA, "aspect_ratio"), 0.0)), "base.aspect_ratio"),
     ("podium-aspect_ratio-negative", edit(PODIUM, ((BA, "aspect_ratio"), -1.0)), "base.aspect_ratio"),
     ("column_half_width-zero", edit(PODIUM_PHYS, ((BA, "column_half_width"), 0.0)), "base.column_half_width"),
-    ("column_half_width-negative", edit(PODIUM_PHYS, ((BA, "column_half_width"), -0.3)), "base.column_half_width"),
+    ("column_half_width-negative", edit(PODIUM_PHYS, ((BA, "column_half_width"), -0.3)),
+     "base.column_half_width"),
     ("column_half_height-zero", edit(PODIUM, ((BA, "column_half_height"), 0.0)), "base.column_half_height"),
-    ("column_half_height-negative", edit(PODIUM, ((BA, "column_half_height"), -1.5)), "base.column_half_height"),
+    ("column_half_height-negative", edit(PODIUM, ((BA, "column_half_height"), -1.5)),
+     "base.column_half_height"),
     # podium numbers
     ("columns-zero", edit(PODIUM, ((BA, "columns"), 0)), "base.columns"),
     ("columns-negative", edit(PODIUM, ((BA, "columns"), -4)), "base.columns"),
@@ -524,14 +530,17 @@ BAD = [
     ("missing-custom-mass", edit(CUSTOM, ((B, "mass"), DELETE)), "building.mass"),
     ("missing-custom-stiffness", edit(CUSTOM, ((B, "stiffness"), DELETE)), "building.stiffness"),
     ("missing-custom-heights", edit(CUSTOM, ((B, "heights"), DELETE)), "building.heights"),
-    ("missing-half_width", edit(SHEAR, ((BA, "aspect_ratio"), DELETE)), ("base.half_width", "base.aspect_ratio")),
+    ("missing-half_width", edit(SHEAR, ((BA, "aspect_ratio"), DELETE)),
+     ("base.half_width", "base.aspect_ratio")),
     ("missing-column_half_width", edit(PODIUM, ((BA, "aspect_ratio"), DELETE)),
      ("base.column_half_width", "base.aspect_ratio")),
     # both of a pair
-    ("both-half_width-aspect_ratio", edit(SHEAR, ((BA, "half_width"), 2.0)), ("base.half_width", "base.aspect_ratio")),
+    ("both-half_width-aspect_ratio", edit(SHEAR, ((BA, "half_width"), 2.0)),
+     ("base.half_width", "base.aspect_ratio")),
     ("both-column_half_width-aspect_ratio", edit(PODIUM, ((BA, "column_half_width"), 0.3)),
      ("base.column_half_width", "base.aspect_ratio")),
-    ("both-column_mass-gamma", edit(PODIUM, ((BA, "column_mass"), 1.0e3)), ("base.column_mass", "base.gamma")),
+    ("both-column_mass-gamma", edit(PODIUM, ((BA, "column_mass"), 1.0e3)),
+     ("base.column_mass", "base.gamma")),
     ("both-cap_mass-eta", edit(PODIUM, ((BA, "cap_mass"), 1.0e5)), ("base.cap_mass", "base.eta")),
     # tables that are not tables
     ("building-not-table", edit(SHEAR, ((B,), [1, 2])), "building"),
@@ -546,7 +555,8 @@ NUMERIC_FIELDS = [
     (SHEAR, (BA, "aspect_ratio")), (SHEAR, (BA, "mass")), (CUSTOM, (BA, "half_width")),
     (PODIUM, (BA, "columns")), (PODIUM, (BA, "column_half_height")), (PODIUM, (BA, "aspect_ratio")),
     (PODIUM, (BA, "gamma")), (PODIUM, (BA, "eta")),
-    (PODIUM_PHYS, (BA, "column_half_width")), (PODIUM_PHYS, (BA, "column_mass")), (PODIUM_PHYS, (BA, "cap_mass")),
+    (PODIUM_PHYS, (BA, "column_half_width")), (PODIUM_PHYS, (BA, "column_mass")),
+    (PODIUM_PHYS, (BA, "cap_mass")),
 ]
 for _doc, _path in NUMERIC_FIELDS:
     for _label, _value in (("text", "ten"), ("true", True), ("false", False), ("null", None), ("list", [1.0]),
@@ -621,7 +631,8 @@ FILE_CASES = [
     ("json-infinity", "s.json", '{"building": {"kind": "shear", "stories": 4, "period": Infinity},'
                                 ' "base": {"kind": "foundation", "aspect_ratio": 5}}', "system"),
     ("json-overflow", "s.json", '{"building": {"kind": "shear", "stories": 4, "period": 1e999},'
-                                ' "base": {"kind": "foundation", "aspect_ratio": 5}}', ("system", "building.period")),
+                                ' "base": {"kind": "foundation", "aspect_ratio": 5}}',
+     ("system", "building.period")),
     ("json-top-level-list", "s.json", "[1, 2]", "system"),
     ("malformed-toml", "s.toml", '[building]\nkind = "shear\n', "system"),
     ("toml-missing-equals", "s.toml", "[building]\nkind shear\n", "system"),
@@ -630,11 +641,13 @@ FILE_CASES = [
     ("toml-nan", "s.toml", '[building]\nkind = "shear"\nstories = 4\nperiod = nan\n'
                            '[base]\nkind = "foundation"\naspect_ratio = 5\n', ("system", "building.period")),
     ("toml-stories-fraction", "s.toml", '[building]\nkind = "shear"\nstories = 2.5\nperiod = 1.0\n'
-                                        '[base]\nkind = "foundation"\naspect_ratio = 5\n', "building.stories"),
+                                        '[base]\nkind = "foundation"\naspect_ratio = 5\n',
+     "building.stories"),
     ("toml-damping-one", "s.toml", '[building]\nkind = "shear"\nstories = 4\nperiod = 1.0\ndamping = 1.0\n'
                                    '[base]\nkind = "foundation"\naspect_ratio = 5\n', "building.damping"),
     ("toml-unknown-base-key", "s.toml", '[building]\nkind = "shear"\nstories = 4\nperiod = 1.0\n'
-                                        '[base]\nkind = "foundation"\naspect_ratio = 5\nwidth = 2\n', "base.width"),
+                                        '[base]\nkind = "foundation"\naspect_ratio = 5\nwidth = 2\n',
+     "base.width"),
     ("toml-missing-base", "s.toml", '[building]\nkind = "shear"\nstories = 4\nperiod = 1.0\n', "base"),
     ("toml-bool-period", "s.toml", '[building]\nkind = "shear"\nstories = 4\nperiod = true\n'
                                    '[base]\nkind = "foundation"\naspect_ratio = 5\n', "building.period"),

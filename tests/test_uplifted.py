@@ -4,9 +4,8 @@ import pytest
 import scipy.linalg
 
 import rockflex as rf
-from rockflex.studies.frequency_study import frequency_ratios
-
 from conftest import nonuniform_custom
+from rockflex.studies.frequency_study import frequency_ratios
 
 
 def _cases():
@@ -97,7 +96,8 @@ def test_ratios_reach_a_plateau(foundation_grids):
         assert float(rel_hi.sel(mode=modes).max()) < 0.03
         assert bool((step_hi.sel(mode=modes) < 0.2 * step_lo.sel(mode=modes)).all())
     # the flexural second mode is still rising at h*/B = 20; it levels off later
-    far = frequency_ratios("flexural", 10, "foundation", [40.0, 80.0, 160.0], [1.0]).ratio.sel(mode=2, period=1.0).values
+    far = (frequency_ratios("flexural", 10, "foundation", [40.0, 80.0, 160.0], [1.0])
+           .ratio.sel(mode=2, period=1.0).values)
     assert far[2] / far[1] - 1 < 0.005
     assert far[1] / far[0] - 1 < 0.02
 

@@ -92,7 +92,8 @@ def write_series(resp: "Response", path) -> Path:
         else:
             import xarray as xr
             ds = xr.Dataset({k: ("time", v) for k, v in cols.items() if k != "time"},
-                            coords={"time": cols["time"]}, attrs={k: _attr(v) for k, v in resp.summary().items()})
+                            coords={"time": cols["time"]},
+                            attrs={k: _attr(v) for k, v in resp.summary().items()})
             ds.to_netcdf(tmp)
     return path
 
@@ -124,7 +125,8 @@ def modes_summary(system, up: UpliftedModes) -> dict:
         "system": {"base": system.kind, "building": system.building.kind, "stories": system.building.stories,
                    "damping": system.building.damping},
         "fixed": {"frequencies": md.frequencies.tolist(), "periods": md.periods.tolist(),
-                  "effective_mass": md.effective_mass.tolist(), "effective_height": md.effective_height.tolist()},
+                  "effective_mass": md.effective_mass.tolist(),
+                  "effective_height": md.effective_height.tolist()},
         "uplifted": {"frequencies": up.frequencies.tolist(), "periods": (2 * np.pi / up.frequencies).tolist(),
                      "ratios": up.ratios.tolist(), "eigen_frequencies": up.eigen_frequencies.tolist(),
                      "max_relative_difference": up.max_relative_difference},

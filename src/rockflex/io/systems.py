@@ -33,9 +33,9 @@ import json
 import tomllib
 from pathlib import Path
 
-from ..model.buildings import Building, uniform_building
 from .. import validate
 from ..errors import InputError
+from ..model.buildings import Building, uniform_building
 from ..model.rocking import Foundation, Podium, RockingSystem
 
 _UNIFORM_KEYS = {"kind", "stories", "period", "story_height", "story_mass", "damping", "beam_column_ratio"}
@@ -114,7 +114,8 @@ def building_from_dict(data: dict) -> Building:
         check_keys(data, _CUSTOM_KEYS, "building")
         for key in ("mass", "stiffness", "heights"):
             if key not in data:
-                raise InputError(f"building.{key}", "missing (a custom building needs mass, stiffness and heights)")
+                raise InputError(f"building.{key}",
+                                 "missing (a custom building needs mass, stiffness and heights)")
         b = Building(data["mass"], data["stiffness"], data["heights"], damping, "custom")
         return b.with_period(_period(data["period"])) if "period" in data else b
     raise InputError("building.kind", f"unknown kind {kind!r} (shear, flexural, frame or custom)")
@@ -133,7 +134,8 @@ def base_from_dict(data: dict, building: Building) -> RockingSystem:
         check_keys(data, _FOUNDATION_KEYS, "base")
         B = _one_of(data, "half_width", "aspect_ratio", "base")
         if "aspect_ratio" in data:
-            B = float(building.modes.effective_height[0]) / validate.positive("base.aspect_ratio", data["aspect_ratio"])
+            B = (float(building.modes.effective_height[0])
+                 / validate.positive("base.aspect_ratio", data["aspect_ratio"]))
         return Foundation(building, B, data.get("mass", floor_mass))
     if kind == "podium":
         check_keys(data, _PODIUM_KEYS, "base")

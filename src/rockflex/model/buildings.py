@@ -20,8 +20,8 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
-from ..errors import InputError
 from .. import validate
+from ..errors import InputError
 
 
 @dataclass(frozen=True)
@@ -144,7 +144,8 @@ class Building:
             raise InputError("building.heights", "heights must be positive and strictly increasing")
         k = validate.matrix("building.stiffness", self.stiffness)
         if k.shape != (n, n):
-            raise InputError("building.stiffness", f"must be {n}×{n} (one row per floor), got shape {k.shape}")
+            raise InputError("building.stiffness",
+                             f"must be {n}×{n} (one row per floor), got shape {k.shape}")
         if not np.all(np.isfinite(k)):
             raise InputError("building.stiffness", "must contain finite numbers")
         if not np.allclose(k, k.T, rtol=1e-10, atol=1e-12 * np.abs(k).max()):
@@ -267,7 +268,8 @@ def uniform_building(kind: str, stories: int, period: float, *, story_height: fl
         k = frame_stiffness(stories, story_height, 0.0)
     elif kind == "frame":
         if beam_column_ratio is None:
-            raise InputError("building.beam_column_ratio", "a frame building needs beam_column_ratio (0 < ρ < ∞)")
+            raise InputError("building.beam_column_ratio",
+                             "a frame building needs beam_column_ratio (0 < ρ < ∞)")
         rho = validate.positive("building.beam_column_ratio", beam_column_ratio)
         if not np.isfinite(rho):
             raise InputError("building.beam_column_ratio", "must be finite (use kind 'shear' for ρ = ∞)")

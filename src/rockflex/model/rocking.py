@@ -23,11 +23,10 @@ from functools import cached_property
 
 import numpy as np
 
-from .buildings import Building
 from .. import validate
 from ..constants import G
 from ..errors import InputError
-
+from .buildings import Building
 
 
 class RockingSystem:
@@ -287,7 +286,8 @@ class Podium(RockingSystem):
     def inertia(self) -> float:
         """``I_θ,p = (4/3) N_c m_c R² + 4 m_b R² + 4 ιᵀ m_s ι R²`` [kg·m²] (Eq 20)."""
         R2 = self.R**2
-        return (4.0 / 3.0) * self.columns * self.column_mass * R2 + 4.0 * (self.cap_mass + self.building.total_mass) * R2
+        return ((4.0 / 3.0) * self.columns * self.column_mass * R2
+                + 4.0 * (self.cap_mass + self.building.total_mass) * R2)
 
     @property
     def rocking_stiffness(self) -> float:

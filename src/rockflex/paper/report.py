@@ -63,7 +63,8 @@ def run_paper(out_dir, *, quick: bool = False, el_centro=None, northridge=None, 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("out", f"not a folder: {out}")
-    records = {"el_centro": rec.load(el_centro or "El Centro"), "northridge": rec.load(northridge or "Northridge")}
+    records = {"el_centro": rec.load(el_centro or "El Centro"),
+               "northridge": rec.load(northridge or "Northridge")}
     records["el_centro"] = _named(records["el_centro"], "El Centro" if el_centro is None else None)
     records["northridge"] = _named(records["northridge"], "Northridge" if northridge is None else None)
     suite = None
@@ -125,8 +126,8 @@ def _write_report(folder: Path, sections, records, *, quick, wall, suite):
     md = ["# rockflex — the paper's studies rerun", ""]
     md.append(f"Wall time {wall:.1f} s{' (--quick: reduced grids and building counts)' if quick else ''} on "
               f"{platform.machine()} / Python {platform.python_version()}. Records: "
-              + "; ".join(f"{k.replace('_', ' ')} = {r.name} ({r.event}, {r.station}, PGA {r.pga / 9.81:.3f} g, "
-                          f"dt {r.dt:g} s)" for k, r in records.items()) + ".")
+              + "; ".join(f"{k.replace('_', ' ')} = {r.name} ({r.event}, {r.station}, "
+                          f"PGA {r.pga / 9.81:.3f} g, dt {r.dt:g} s)" for k, r in records.items()) + ".")
     md.append("")
     md.append("The paper does not name its El Centro and Northridge records; ours are the fault-normal "
               "components of Imperial Valley-06 / El Centro Array #6 and Northridge-01 / Sylmar – Olive View "

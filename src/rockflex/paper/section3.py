@@ -85,7 +85,8 @@ def _study(kind: str, base: str, shape, stories: int = STORIES, gamma: float = G
     ar, T = _grid(base, shape)
     kw = {"gamma": gamma, "eta": eta} if base == "podium" else {}
     ds = frequency_ratios(kind, stories, base, ar, T, **kw)
-    return {"aspect_ratio": ar, "period": T, "ratio": ds["ratio"].values, "p_over_omega1": ds["p_over_omega1"].values}
+    return {"aspect_ratio": ar, "period": T, "ratio": ds["ratio"].values,
+            "p_over_omega1": ds["p_over_omega1"].values}
 
 
 def _span(a) -> list[float]:
@@ -178,7 +179,8 @@ def ratio_figure(base: str, data: dict, path: Path, fig_no: int, *, pdf: bool = 
         cb = fig.colorbar(cf, ax=axes[m, :], shrink=0.95, pad=0.01)
         cb.set_label("uplifted / fixed-base frequency " + ("ω₁*/ω₁" if m == 0 else "ω₂*/ω₂"))
     handles = [Line2D([], [], color="k", lw=0.6, label="frequency ratio (labelled contours)"),
-               Line2D([], [], color="w", lw=1.0, ls="--", label="p/ω₁, rocking-to-flexure frequency ratio (p = √(−p²))"),
+               Line2D([], [], color="w", lw=1.0, ls="--",
+                      label="p/ω₁, rocking-to-flexure frequency ratio (p = √(−p²))"),
                Line2D([], [], color="#ff4fa0", lw=2.0, ls=":", label="shear and flexural ratios equal")]
     if not crossing:
         handles = handles[:2]
@@ -188,8 +190,8 @@ def ratio_figure(base: str, data: dict, path: Path, fig_no: int, *, pdf: bool = 
         what = "rocking foundation (base mass = one floor mass)"
     else:
         what = f"rocking podium (story-high columns 2H = 3 m, γ = {GAMMA:g}, η = {ETA:g}, 4 columns)"
-    fig.suptitle(f"Fig {fig_no} — uplifted-to-fixed frequency ratios of {STORIES}-story buildings on a {what}",
-                 fontsize=11)
+    fig.suptitle(f"Fig {fig_no} — uplifted-to-fixed frequency ratios of {STORIES}-story buildings "
+                 f"on a {what}", fontsize=11)
     fig.savefig(path, dpi=150)
     if pdf:
         fig.savefig(path.with_suffix(".pdf"))
@@ -279,7 +281,8 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
         checks[base] = {
             "mode1": _crossing(main[base]["shear"], main[base]["flexural"], 0),
             "mode2": _crossing(main[base]["shear"], main[base]["flexural"], 1),
-            "spread": {k: {"mode1": _spread(main[base][k], 0), "mode2": _spread(main[base][k], 1)} for k in KINDS},
+            "spread": {k: {"mode1": _spread(main[base][k], 0), "mode2": _spread(main[base][k], 1)}
+                       for k in KINDS},
         }
     results["comparison"] = checks
     rf_ = ranges["foundation"]["N10"]
@@ -293,7 +296,8 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
         if c["flexural_higher_everywhere"]:
             return "flexural higher everywhere"
         x = c["crossing_aspect_ratio"]
-        return (f"shear higher below {AR_LABEL_SHORT} ≈ {_fmt(x, 1)} (depending on T₁), flexural higher above; "
+        return (f"shear higher below {AR_LABEL_SHORT} ≈ {_fmt(x, 1)} (depending on T₁), "
+                f"flexural higher above; "
                 f"shear higher on {c['fraction_of_grid_shear_higher']:.0%} of the grid")
 
     cf1, cf2 = checks["foundation"]["mode1"], checks["foundation"]["mode2"]
@@ -333,7 +337,8 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
           f"change from h*₁/B = {q_from:.1f} to 20: shear {plateau['shear']['mode1']:.1%} / "
           f"{plateau['shear']['mode2']:.1%}, flexural {plateau['flexural']['mode1']:.1%} / "
           f"{plateau['flexural']['mode2']:.1%} (ω₁* / ω₂*)",
-          "yes" if worst < 0.03 else "shear yes; flexural still rising" if max(plateau["shear"].values()) < 0.03
+          "yes" if worst < 0.03
+          else "shear yes; flexural still rising" if max(plateau["shear"].values()) < 0.03
           else "no")
     v1 = rp_["shear"]["omega1_ratio"] + rp_["flexural"]["omega1_ratio"]
     v1 = [min(v1), max(v1)]
@@ -368,7 +373,8 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
           "ω₂* +10–30 %", f"ω₂*/ω₂ over all variants {_fmt(pv)}",
           "yes" if pv[0] >= 1.03 and pv[1] <= 1.4 else "partly")
     fv = {vid: (ranges["foundation"][vid]["flexural"]["omega1_ratio"][1],
-                ranges["foundation"][vid]["shear"]["omega2_ratio"][1]) for vid, _, _ in VARIANTS["foundation"]}
+                ranges["foundation"][vid]["shear"]["omega2_ratio"][1])
+          for vid, _, _ in VARIANTS["foundation"]}
     claim("fdn_variants", "foundation", "same conclusions for 5 and 15 stories", "as for 10 stories",
           "; ".join(f"{vid[1:]} stories: max ω₁*/ω₁ flexural {a:.2f}, max ω₂*/ω₂ shear {b:.2f}"
                     for vid, (a, b) in fv.items()),
@@ -381,7 +387,8 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
 
     notes.append(
         "Frequencies come from the undamped rocking-phase matrices (DESIGN.md §1 note 7), solved by the "
-        "secular equation (Eq 28 / Eq 30); each uplifted ω*_n lies between ω_n and ω_(n+1), so ω₁*/ω₁ < ω₂/ω₁ "
+        "secular equation (Eq 28 / Eq 30); each uplifted ω*_n lies between ω_n and ω_(n+1), "
+        "so ω₁*/ω₁ < ω₂/ω₁ "
         "(≈ 2.98 for a 10-story shear building, ≈ 6.3 for a flexural one): the shear building's ω₁*/ω₁ is "
         "capped lower, which is why it saturates near 2.8.")
     notes.append(

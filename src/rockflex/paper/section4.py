@@ -31,13 +31,13 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from ..io.records import Record
 from ..constants import G
-from ..model.rocking import Foundation
-from ..model.first_order_hold import augmented_exponential
-from ..simulate import simulate
+from ..io.records import Record
 from ..io.systems import load_system
+from ..model.first_order_hold import augmented_exponential
+from ..model.rocking import Foundation
 from ..model.uplifted import secular_roots, secular_weights, uplifted_modes
+from ..simulate import simulate
 
 PRESETS = {"foundation": "section4-foundation", "podium": "section4-podium"}
 BASES = ("foundation", "podium")
@@ -135,7 +135,8 @@ def _setup(system) -> dict:
     b = system.building
     md = b.modes
     d = {"stories": b.stories, "T1_s": float(md.periods[0]), "damping": b.damping,
-         "p2_per_s2": float(system.p2), "resisting_over_inertia_per_s2": float(system.resisting_moment / system.inertia),
+         "p2_per_s2": float(system.p2),
+         "resisting_over_inertia_per_s2": float(system.resisting_moment / system.inertia),
          "aspect_ratio": float(system.aspect_ratio), "overturning_angle_rad": float(system.overturning_angle),
          "critical_base_shear_N": float(system.critical_base_shear),
          "resisting_moment_Nm": float(system.resisting_moment), "inertia_kgm2": float(system.inertia),
@@ -153,8 +154,10 @@ def _setup(system) -> dict:
         d.update({"half_width_m": system.half_width, "base_mass_kg": system.mass,
                   "h1_star_m": float(md.effective_height[0]), "m_t_kg": system.total_mass})
     else:
-        d.update({"column_half_height_m": system.column_half_height, "column_half_width_m": system.column_half_width,
-                  "columns": system.columns, "column_mass_kg": system.column_mass, "cap_mass_kg": system.cap_mass,
+        d.update({"column_half_height_m": system.column_half_height,
+                  "column_half_width_m": system.column_half_width,
+                  "columns": system.columns, "column_mass_kg": system.column_mass,
+                  "cap_mass_kg": system.cap_mass,
                   "gamma": float(system.gamma), "eta": float(system.eta), "M_theta_kg": system.M_theta,
                   "restitution": float(system.restitution)})
     return d
@@ -287,10 +290,11 @@ def response_figure(analyses: dict, record_label: str, fig_no: int, path: Path, 
             ax.plot(full.time, full.D[:, n] * roof[n] * 1e3, color="k", lw=0.9,
                     label=f"full model q{n + 1}")
             ax.plot(rec.time, a["D_sdof"][:, n] * roof[n] * 1e3, color="C0", lw=0.9, alpha=0.85,
-                    label=f"fixed-base SDOF (ω{n + 1} = {md.frequencies[n]:.2f} rad/s, ζ = {a['system'].building.damping:g},"
-                          f" Γ{n + 1}·ü_g)")
+                    label=f"fixed-base SDOF (ω{n + 1} = {md.frequencies[n]:.2f} rad/s, "
+                          f"ζ = {a['system'].building.damping:g}, Γ{n + 1}·ü_g)")
             ax.set_ylabel(f"q{n + 1} [mm] (φ{n + 1} = 1 at roof)")
-            ax.set_title(f"mode {n + 1}: peak |q{n + 1}| full {np.max(np.abs(full.D[:, n] * roof[n])) * 1e3:.1f} mm, "
+            ax.set_title(f"mode {n + 1}: peak |q{n + 1}| "
+                         f"full {np.max(np.abs(full.D[:, n] * roof[n])) * 1e3:.1f} mm, "
                          f"SDOF {np.max(np.abs(a['D_sdof'][:, n] * roof[n])) * 1e3:.1f} mm", fontsize=9.5)
             if c == 0:
                 ax.legend(fontsize=8, loc="upper right", framealpha=0.9)
@@ -300,9 +304,11 @@ def response_figure(analyses: dict, record_label: str, fig_no: int, path: Path, 
     for ax in axes.flat:
         ax.grid(alpha=0.3)
         ax.set_xlim(rec.time[0], t_end)
-    fig.suptitle(f"Fig {fig_no} — 10-story shear building, T₁ = 1 s, on a rocking foundation (left) and a rocking "
-                 f"podium (right), {record_label} (PGA {rec.pga / G:.2f} g)\nshaded: the full model rocks"
-                 + (f"; record continues to {rec.time[-1]:.0f} s with small motion" if t_end < rec.time[-1] else ""),
+    fig.suptitle(f"Fig {fig_no} — 10-story shear building, T₁ = 1 s, on a rocking foundation (left) "
+                 f"and a rocking podium (right), {record_label} (PGA {rec.pga / G:.2f} g)\n"
+                 f"shaded: the full model rocks"
+                 + (f"; record continues to {rec.time[-1]:.0f} s with small motion"
+                    if t_end < rec.time[-1] else ""),
                  fontsize=11)
     fig.savefig(path, dpi=150)
     if pdf:
@@ -310,7 +316,8 @@ def response_figure(analyses: dict, record_label: str, fig_no: int, path: Path, 
     plt.close(fig)
 
 
-def base_shear_figure(a: dict, base: str, record_label: str, fig_no: int, path: Path, *, pdf: bool = True) -> None:
+def base_shear_figure(a: dict, base: str, record_label: str, fig_no: int, path: Path, *,
+                      pdf: bool = True) -> None:
     """Fig 7 / 8: total base shear and running sums of the modal base shears (full
     model), critical base shear ±V_c; whole record on top, zoom around the peak below."""
     plt = _plt()
@@ -346,14 +353,16 @@ def base_shear_figure(a: dict, base: str, record_label: str, fig_no: int, path: 
             sel = (t >= t0) & (t <= t1)
             lim = 1.08 * max(np.max(np.abs(cum[sel])), Vc)
             ax.set_ylim(-lim, lim)
-            ax.set_title(f"zoom around the peak |V_b,total| = {abs(total[i_pk]):.2f} MN at t = {t[i_pk]:.2f} s",
-                         fontsize=10)
+            ax.set_title(f"zoom around the peak |V_b,total| = {abs(total[i_pk]):.2f} MN "
+                         f"at t = {t[i_pk]:.2f} s", fontsize=10)
             ax.set_xlabel("time t [s]")
         else:
             t_end = _window_end(a["record"], [full, a["surrogate"]])
             ax.set_xlim(t[0], t_end)
-            ax.set_title("strong motion and rocking" + (f" (record continues to {t[-1]:.0f} s with small motion)"
-                                                        if t_end < t[-1] else ""), fontsize=10)
+            ax.set_title("strong motion and rocking"
+                         + (f" (record continues to {t[-1]:.0f} s with small motion)"
+                            if t_end < t[-1] else ""),
+                         fontsize=10)
             ax.legend(fontsize=8, loc="upper right", ncols=3)
     fig.suptitle(f"Fig {fig_no} — 10-story shear building on a {what}, {record_label}, full model:\n"
                  f"total base shear and running sums of the modal base shears V_b,n = ω_n² m*_n D_n; "
@@ -384,8 +393,10 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
     results["setup"] = setup
     f, p = setup["foundation"], setup["podium"]
     rows = ["| system | quantity | ours | paper |", "|---|---|---|---|",
-            f"| foundation | p² = −L₀ʳ g/I_θ [s⁻²] | {f['p2_per_s2']:.3f} | {PAPER_SETUP['foundation']['p2']} |",
-            f"| foundation | h*₁/B | {f['aspect_ratio']:.2f} (h*₁ = {f['h1_star_m']:.2f} m, B = {f['half_width_m']:.2f} m)"
+            f"| foundation | p² = −L₀ʳ g/I_θ [s⁻²] | {f['p2_per_s2']:.3f} | "
+            f"{PAPER_SETUP['foundation']['p2']} |",
+            f"| foundation | h*₁/B | {f['aspect_ratio']:.2f} "
+            f"(h*₁ = {f['h1_star_m']:.2f} m, B = {f['half_width_m']:.2f} m)"
             f" | {PAPER_SETUP['foundation']['aspect_ratio']:g} |",
             f"| foundation | m_t g B/I_θ [s⁻²] | {f['resisting_over_inertia_per_s2']:.3f} | "
             f"{PAPER_SETUP['foundation']['resisting_over_inertia']} |",
@@ -396,13 +407,16 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
             f"B = {p['column_half_width_m']:g} m) | {PAPER_SETUP['podium']['aspect_ratio']:g} |",
             f"| podium | M_θ g B/I_θ,p [s⁻²] | {p['resisting_over_inertia_per_s2']:.3f} | "
             f"{PAPER_SETUP['podium']['resisting_over_inertia']} |",
-            f"| podium | γ; η; r (Eq 21); θ_ov = B/H; V_c | {p['gamma']:g}; {p['eta']:g}; {p['restitution']:.3f}; "
+            f"| podium | γ; η; r (Eq 21); θ_ov = B/H; V_c | {p['gamma']:g}; {p['eta']:g}; "
+            f"{p['restitution']:.3f}; "
             f"{p['overturning_angle_rad']:.3f} rad; {p['critical_base_shear_N'] * _MN:.2f} MN | — |",
             f"| both | T₁; ω₁, ω₂, ω₃ [rad/s]; m*₁/m_s | {f['T1_s']:g} s; "
-            + ", ".join(f"{w:.2f}" for w in f["omega_rad_s"]) + f"; {f['effective_mass_kg'][0] / f['total_mass_kg']:.3f} | 1 s |"]
+            + ", ".join(f"{w:.2f}" for w in f["omega_rad_s"])
+            + f"; {f['effective_mass_kg'][0] / f['total_mass_kg']:.3f} | 1 s |"]
     for base, d in (("foundation", f), ("podium", p)):
         sh = d["uplifted_mode1_base_shear_shares"]
-        rows.append(f"| {base} | uplifted ω₁*, ω₂* [rad/s] (full); ω₁* of the 2DOF; modal base-shear shares of "
+        rows.append(f"| {base} | uplifted ω₁*, ω₂* [rad/s] (full); ω₁* of the 2DOF; "
+                    f"modal base-shear shares of "
                     f"uplifted mode 1 (modes 1, 2, 3) | {d['uplifted_omega_rad_s'][0]:.2f}, "
                     f"{d['uplifted_omega_rad_s'][1]:.2f}; {d['uplifted_omega1_2dof_rad_s']:.2f}; "
                     f"{sh[0]:+.2f}, {sh[1]:+.2f}, {sh[2]:+.2f} | — |")
@@ -412,7 +426,7 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
     # ---- runs -------------------------------------------------------------------------
     analyses: dict = {}
     numbers: dict = {}
-    for key, label in RECORDS:
+    for key, _ in RECORDS:
         rec = records[key]
         analyses[key] = {base: _analyse(systems[base], rec, energy=not quick) for base in BASES}
         numbers[key] = {base: _numbers(analyses[key][base]) for base in BASES}
@@ -423,7 +437,8 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
                                 "dt_s": records[key].dt, "npts": records[key].npts} for key, label in RECORDS}
     results["response"] = {key: {base: {k: v for k, v in numbers[key][base].items() if k != "yim_chopra"}
                                  for base in BASES} for key, _ in RECORDS}
-    results["yim_chopra"] = {key: {base: numbers[key][base]["yim_chopra"] for base in BASES} for key, _ in RECORDS}
+    results["yim_chopra"] = {key: {base: numbers[key][base]["yim_chopra"] for base in BASES}
+                             for key, _ in RECORDS}
 
     # ---- figures 5, 6 -------------------------------------------------------------------
     for (key, label), fig_no in zip(RECORDS, (5, 6)):
@@ -459,16 +474,20 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
             rows.append(
                 f"| {records[key].name or label} | {base} | {n['theta_max_full_rad'] * 1e3:.2f} | "
                 f"{n['theta_max_2dof_rad'] * 1e3:.2f} ({_pct(n['theta_max_error'])}) | {n['uplifts_full']} / "
-                f"{n['impacts_full']} | {n['rocking_time_fraction_full']:.0%} | {n['q1_max_full_m'] * 1e3:.1f} / "
+                f"{n['impacts_full']} | {n['rocking_time_fraction_full']:.0%} | "
+                f"{n['q1_max_full_m'] * 1e3:.1f} / "
                 f"{n['q1_max_sdof_m'] * 1e3:.1f} | {n['q1_nrmse_full_vs_sdof']:.2f} | "
-                f"{n['q2_max_full_m'] * 1e3:.2f} / {n['q2_max_sdof_m'] * 1e3:.2f} | {n['q2_nrmse_full_vs_sdof']:.2f} | "
+                f"{n['q2_max_full_m'] * 1e3:.2f} / {n['q2_max_sdof_m'] * 1e3:.2f} | "
+                f"{n['q2_nrmse_full_vs_sdof']:.2f} | "
                 f"{'yes' if n['overturned_full'] else 'no'} / {'yes' if n['overturned_2dof'] else 'no'} |")
-    tables.append({"title": "§4 (Figs 5, 6): rocking angle and modal coordinates — full model vs 2DOF surrogate and "
-                            "fixed-base SDOF (q_n with φ_n = 1 at the roof; NRMSE = RMS difference / RMS of the SDOF)",
+    tables.append({"title": "§4 (Figs 5, 6): rocking angle and modal coordinates — full model vs 2DOF "
+                            "surrogate and fixed-base SDOF (q_n with φ_n = 1 at the roof; NRMSE = RMS "
+                            "difference / RMS of the SDOF)",
                    "markdown": "\n".join(rows)})
 
-    rows = ["| record | system | critical V_c [MN] | peak V_b,1 [MN] | peak V_b,1+2 [MN] | peak V_b,1+2+3 [MN] | "
-            "peak V_b,total [MN] | V_b,total / V_c | time with abs(V_b) > V_c |", "|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| record | system | critical V_c [MN] | peak V_b,1 [MN] | peak V_b,1+2 [MN] | "
+            "peak V_b,1+2+3 [MN] | peak V_b,total [MN] | V_b,total / V_c | time with abs(V_b) > V_c |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for key, label in RECORDS:
         for base in ("podium", "foundation"):
             n = numbers[key][base]
@@ -483,32 +502,35 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
                    "markdown": "\n".join(rows)})
 
     rows = ["| record | system | full model [MN] | 2DOF [MN] | SRSS 2DOF + SDOF₂ [MN] | "
-            "SRSS 2DOF + SDOF₂…₁₀ [MN] | time-history sum 2DOF + SDOF₂…₁₀ [MN] | fixed base (no uplift) [MN] |",
+            "SRSS 2DOF + SDOF₂…₁₀ [MN] | time-history sum 2DOF + SDOF₂…₁₀ [MN] | "
+            "fixed base (no uplift) [MN] |",
             "|---|---|---|---|---|---|---|---|"]
     for key, label in RECORDS:
         for base in BASES:
             y = numbers[key][base]["yim_chopra"]
             rows.append(
-                f"| {records[key].name or label} | {base} | {y['full_N'] * _MN:.2f} | {y['two_dof_N'] * _MN:.2f} "
-                f"({_pct(y['two_dof_error'])}) | {y['srss_mode2_N'] * _MN:.2f} ({_pct(y['srss_mode2_error'])}) | "
+                f"| {records[key].name or label} | {base} | {y['full_N'] * _MN:.2f} | "
+                f"{y['two_dof_N'] * _MN:.2f} "
+                f"({_pct(y['two_dof_error'])}) | {y['srss_mode2_N'] * _MN:.2f} "
+                f"({_pct(y['srss_mode2_error'])}) | "
                 f"{y['srss_modes2toN_N'] * _MN:.2f} ({_pct(y['srss_modes2toN_error'])}) | "
                 f"{y['time_history_sum_N'] * _MN:.2f} ({_pct(y['time_history_sum_error'])}) | "
                 f"{y['fixed_base_N'] * _MN:.2f} |")
-    tables.append({"title": "§4: the Yim–Chopra estimate of the peak base shear (error against the full model); "
-                            "SDOF_n = max|ω_n² m*_n D_n| of the fixed-base mode n",
+    tables.append({"title": "§4: the Yim–Chopra estimate of the peak base shear (error against the full "
+                            "model); SDOF_n = max|ω_n² m*_n D_n| of the fixed-base mode n",
                    "markdown": "\n".join(rows)})
 
     # ---- notes ----------------------------------------------------------------------------
     notes.append(
-        "The full model keeps all 10 modes (Eq 3 / Eq 20 exactly), the 2DOF surrogate mode 1 only (Eq 12 / Eq 23); "
-        "both run on the one exact event-driven integrator. The SDOF responses are exact for ü_g linear between "
-        "samples (first-order hold). q_n is plotted with φ_n scaled to 1 at the roof, i.e. as mode n's share of "
-        "the roof displacement.")
+        "The full model keeps all 10 modes (Eq 3 / Eq 20 exactly), the 2DOF surrogate mode 1 only "
+        "(Eq 12 / Eq 23); both run on the one exact event-driven integrator. The SDOF responses are exact "
+        "for ü_g linear between samples (first-order hold). q_n is plotted with φ_n scaled to 1 at the roof, "
+        "i.e. as mode n's share of the roof displacement.")
     yc = results["yim_chopra"]
     better = [k for k, _ in RECORDS if yc[k]["foundation"]["srss_closer_than_2dof"]]
     notes.append(
-        "Yim–Chopra on the foundation: the SRSS of the 2DOF peak with the higher-mode SDOF peaks is closer to the "
-        "full model's peak base shear than the 2DOF alone for "
+        "Yim–Chopra on the foundation: the SRSS of the 2DOF peak with the higher-mode SDOF peaks is closer "
+        "to the full model's peak base shear than the 2DOF alone for "
         + (", ".join(records[k].name or k for k in better) if better else "neither record")
         + "; errors of the 2DOF / SRSS: "
         + "; ".join(f"{records[k].name or lab} {_pct(yc[k]['foundation']['two_dof_error'])} / "
@@ -517,49 +539,59 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
     fdn = results["response"]["northridge"]["foundation"]
     ev = fdn["last_event_before_peak"]
     notes.append(
-        f"Critical base shear under {nr}. Podium: the paper says the total base shear is bounded by V_c; ours "
-        f"sits on ±V_c while the columns rock but peaks at {pod['base_shear_max_over_critical']:.2f} V_c "
-        f"(t = {pod['base_shear_peak_time_s']:.2f} s, {'while rocking' if pod['rocking_at_base_shear_peak'] else 'at rest'}) "
+        f"Critical base shear under {nr}. Podium: the paper says the total base shear is bounded by V_c; "
+        f"ours sits on ±V_c while the columns rock but peaks at "
+        f"{pod['base_shear_max_over_critical']:.2f} V_c "
+        f"(t = {pod['base_shear_peak_time_s']:.2f} s, "
+        f"{'while rocking' if pod['rocking_at_base_shear_peak'] else 'at rest'}) "
         f"and is above it {pod['time_fraction_above_critical']:.1%} of the time. V_c = M_r/(2H) bounds the "
         f"overturning moment of Eq 19 only, which also holds the cap beam's and columns' inertia: at rest "
-        f"|V_b| ≲ V_c + (m_b + N_c m_c/2)|ü_g| = {pod['at_rest_bound_N'] * _MN:.2f} MN at the PGA; during rocking "
-        f"the cap's acceleration 2H θ̈ adds to it. V_b,1 alone overshoots more "
-        f"({pod['base_shear_sum1_max_over_critical']:.2f} V_c) and the higher modes pull the sum back, as the "
-        f"paper explains for M_o. Foundation: the base shear does oscillate about ±V*_c,1 while rocking, but "
+        f"|V_b| ≲ V_c + (m_b + N_c m_c/2)|ü_g| = {pod['at_rest_bound_N'] * _MN:.2f} MN at the PGA; "
+        f"during rocking the cap's acceleration 2H θ̈ adds to it. V_b,1 alone overshoots more "
+        f"({pod['base_shear_sum1_max_over_critical']:.2f} V_c) and the higher modes pull the sum back, "
+        f"as the paper explains for M_o. Foundation: the base shear does oscillate about ±V*_c,1 while "
+        f"rocking, but "
         f"spikes to {fdn['base_shear_max_over_critical']:.2f} V*_c,1 (V_b,1 alone "
         f"{fdn['base_shear_sum1_max_over_critical']:.2f}) at t = {fdn['base_shear_peak_time_s']:.2f} s"
         + (f", just after an impact at {fdn['last_impact_before_peak_s']:.2f} s"
            if fdn["last_impact_before_peak_s"] is not None else "")
-        + (f" and the {ev['kind']} that followed at {ev['time_s']:.2f} s" if ev and ev["kind"] != "impact" else "")
+        + (f" and the {ev['kind']} that followed at {ev['time_s']:.2f} s"
+           if ev and ev["kind"] != "impact" else "")
         + f". Mode 2 carries most of the excess over the first mode (V_b,1+2 peaks at "
-        f"{fdn['base_shear_sum2_max_N'] * _MN:.2f} MN against a total of {fdn['base_shear_max_full_N'] * _MN:.2f} MN): "
+        f"{fdn['base_shear_sum2_max_N'] * _MN:.2f} MN against a total of "
+        f"{fdn['base_shear_max_full_N'] * _MN:.2f} MN): "
         "the higher modes are not capped by the uplift, which is why the foundation needs the Yim–Chopra "
         "correction and the podium does not.")
     notes.append(
-        "Our El Centro and Northridge are the FEMA P695 near-field fault-normal components (Imperial Valley-06 / "
-        "El Centro Array #6 and Northridge-01 / Sylmar – Olive View); the paper does not say which it used, so "
-        "its time histories cannot be matched trace by trace.")
+        "Our El Centro and Northridge are the FEMA P695 near-field fault-normal components "
+        "(Imperial Valley-06 / El Centro Array #6 and Northridge-01 / Sylmar – Olive View); the paper does "
+        "not say which it used, so its time histories cannot be matched trace by trace.")
     notes.append(
         f"Why the foundation's higher modes matter while it rocks: its first uplifted mode has ω₁* = "
         f"{f['uplifted_omega_rad_s'][0]:.1f} rad/s (T = {2 * np.pi / f['uplifted_omega_rad_s'][0]:.2f} s), "
-        f"close to the fixed-base ω₂ = {f['omega_rad_s'][1]:.1f} rad/s, and in its shape the fixed-base mode 2 "
-        f"carries {abs(f['uplifted_mode1_base_shear_shares'][1]):.0%} of the modal base shears against "
+        f"close to the fixed-base ω₂ = {f['omega_rad_s'][1]:.1f} rad/s, and in its shape the fixed-base "
+        f"mode 2 carries {abs(f['uplifted_mode1_base_shear_shares'][1]):.0%} of the modal base shears "
+        f"against "
         f"{abs(f['uplifted_mode1_base_shear_shares'][0]):.0%} for mode 1, "
-        + ("with the same sign (they add)" if f['uplifted_mode1_base_shear_shares'][0] * f['uplifted_mode1_base_shear_shares'][1] > 0
+        + ("with the same sign (they add)"
+           if f['uplifted_mode1_base_shear_shares'][0] * f['uplifted_mode1_base_shear_shares'][1] > 0
            else "with opposite signs") + ". The 2DOF surrogate, "
-        f"which has no mode 2, puts its uplifted frequency at {f['uplifted_omega1_2dof_rad_s']:.1f} rad/s: it "
-        f"still tracks θ (a slow motion) but not the base shear during rocking (Fig 8: the ≈ {2 * np.pi / f['uplifted_omega_rad_s'][0]:.2f} s "
-        f"oscillation of V_b while rocking is this uplifted mode). On the podium ω₁* = {p['uplifted_omega_rad_s'][0]:.1f} "
-        f"rad/s stays well below ω₂ and mode 1 carries {abs(p['uplifted_mode1_base_shear_shares'][0]):.0%} of "
+        f"which has no mode 2, puts its uplifted frequency at {f['uplifted_omega1_2dof_rad_s']:.1f} rad/s: "
+        f"it still tracks θ (a slow motion) but not the base shear during rocking (Fig 8: the "
+        f"≈ {2 * np.pi / f['uplifted_omega_rad_s'][0]:.2f} s "
+        f"oscillation of V_b while rocking is this uplifted mode). "
+        f"On the podium ω₁* = {p['uplifted_omega_rad_s'][0]:.1f} "
+        f"rad/s stays well below ω₂ and mode 1 carries "
+        f"{abs(p['uplifted_mode1_base_shear_shares'][0]):.0%} of "
         f"its base shear, mode 2 {abs(p['uplifted_mode1_base_shear_shares'][1]):.0%} "
         + ("with the opposite sign (it cancels part of mode 1, as the paper argues for the podium)."
            if p['uplifted_mode1_base_shear_shares'][0] * p['uplifted_mode1_base_shear_shares'][1] < 0
            else "with the same sign."))
     q = {k: {b: results["response"][k][b] for b in BASES} for k, _ in RECORDS}
     notes.append(
-        "Modal coordinates (Figs 5, 6). Before the first uplift the full model's q_n equal the fixed-base SDOF "
-        "responses to round-off (a check of both). Afterwards q₁ departs from its SDOF (it is held near the "
-        "level that lifts the base while the system rocks; NRMSE "
+        "Modal coordinates (Figs 5, 6). Before the first uplift the full model's q_n equal the fixed-base "
+        "SDOF responses to round-off (a check of both). Afterwards q₁ departs from its SDOF "
+        "(it is held near the level that lifts the base while the system rocks; NRMSE "
         + ", ".join(f"{records[k].name or lab} {q[k]['foundation']['q1_nrmse_full_vs_sdof']:.2f} / "
                     f"{q[k]['podium']['q1_nrmse_full_vs_sdof']:.2f}" for k, lab in RECORDS)
         + " foundation / podium), as the paper says. q₂ keeps the SDOF's amplitude (peaks "
