@@ -49,13 +49,13 @@ def thirty_second_records():
 def engine_only(s) -> tuple[float, int]:
     import rockflex as rf
     from rockflex.simulate import run_hybrid
-    from rockflex.studies.sweep import _build_system
+    from rockflex.studies.spec import build_system
     n = 0
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for idx in np.ndindex(*[len(a[2]) for a in s.axes]):
-            hs = rf.HybridSystem(_build_system(s, idx), 1)
+            hs = rf.HybridSystem(build_system(s, idx), 1)
             for rec in s.records:
                 run_hybrid(hs, rec, series=False, energy=False)
                 n += 1
@@ -116,9 +116,9 @@ def main(argv=None):
                 from distributed import Client, LocalCluster
                 with LocalCluster(n_workers=c, threads_per_worker=1, dashboard_address=None) as cl, Client(cl) as client:
                     client.run(warm)
-                    ds, info = sw._sweep(s, out=out, client=client)
+                    ds, info = sw.run_spectrum(s, out=out, client=client)
             else:
-                ds, info = sw._sweep(s, out=out, workers=c)
+                ds, info = sw.run_spectrum(s, out=out, workers=c)
         if reference is None:
             reference, same = ds, "-"
         else:

@@ -67,8 +67,6 @@ ALL = list(_modules())
 # being removed: each entry is a violation still on main (the set is to be empty)
 KNOWN_EXCEPTIONS = {
     "model.hybrid imports rockflex.engine.kernel",
-    "studies.fragility imports private names from rockflex.studies.sweep",
-    "cycle studies.sweep ↔ studies.fragility",
 }
 
 

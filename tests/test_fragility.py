@@ -27,7 +27,7 @@ def test_pseudo_acceleration_matches_lsim(period):
     sys = scipy.signal.StateSpace([[0, 1], [-w * w, -2 * z * w]], [[0], [-1]], [[1, 0]], [[0]])
     _, d, _ = scipy.signal.lsim(sys, rec.acceleration, rec.time, interp=True)
     expected = w * w * np.abs(d).max()
-    assert fr.pseudo_acceleration(rec, period) == pytest.approx(expected, rel=1e-9)
+    assert rf.pseudo_acceleration(rec, period) == pytest.approx(expected, rel=1e-9)
 
 
 def test_pseudo_acceleration_uneven_steps():
@@ -38,7 +38,7 @@ def test_pseudo_acceleration_uneven_steps():
     knots = np.isin(np.round(t, 6), [0, 1, 2.5, 3, 4.5, 6, 10]) | (np.arange(t.size) % 7 == 0)
     sparse = rf.Record(t[knots], a[knots])
     T = np.array([0.3, 1.0, 2.0])
-    got = fr.pseudo_acceleration(sparse, T)
+    got = rf.pseudo_acceleration(sparse, T)
     assert got.shape == (3,)
     # peaks are taken at the samples: compare with the dense response at the sparse instants
     for Ti, g in zip(T, got):
@@ -108,7 +108,7 @@ def test_fragility_end_to_end(tmp_path):
     assert ds["collapse_scale"].dims == ("record",)
     assert not ds["censored"].any()
     assert np.allclose(ds["pga_collapse"], ds["collapse_scale"] * np.array([r.pga for r in recs]) / rf.G)
-    sa = np.array([fr.pseudo_acceleration(r, system.building.modes.periods[0]) for r in recs]) / rf.G
+    sa = np.array([rf.pseudo_acceleration(r, system.building.modes.periods[0]) for r in recs]) / rf.G
     assert np.allclose(ds["sa_collapse"], ds["collapse_scale"] * sa)
     fit = fr.fit_lognormal(ds["sa_collapse"].values)
     assert float(ds["median_sa"]) == fit.median and float(ds["beta_sa"]) == fit.beta
@@ -130,7 +130,7 @@ def test_fragility_over_a_sweep(tmp_path):
     """A spec with a ``fragility`` table: one search per system point and record, a fit
     per system point, resumable like the spectrum."""
     import json
-    from rockflex.studies.sweep import spectrum_command
+    from rockflex.cli import spectrum_command
     for i in range(3):
         r = _record(10 + i, n=1000)
         np.savetxt(tmp_path / f"r{i}.txt", np.column_stack([r.time, r.acceleration]))

@@ -15,6 +15,8 @@ import pytest
 import xarray as xr
 
 import rockflex as rf
+from rockflex.cli import spectrum_command
+from rockflex.studies import executors
 from rockflex.studies import sweep as sw
 
 SYSTEM = {"building": {"kind": "shear", "stories": 10, "story_mass": 1e5}, "base": {"kind": "foundation"}}
@@ -127,7 +129,7 @@ def test_resume_after_kill(serial, folder, tmp_path):
     done = sorted(chunks.glob("chunk-*.nc"))
     assert 2 <= len(done) < 96, err
     before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in done}
-    ds, info = sw._sweep(sw.load_spec(tmp_path / "spec.json"), out=out, workers=1)
+    ds, info = sw.run_spectrum(sw.load_spec(tmp_path / "spec.json"), out=out, workers=1)
     assert info["reused_chunks"] == len(done) and info["computed_chunks"] == 96 - len(done)
     for p in done:                                    # nothing finished was touched
         assert (p.stat().st_mtime_ns, p.read_bytes()) == before[p.name]
@@ -138,20 +140,21 @@ def test_resume_after_kill(serial, folder, tmp_path):
 def test_resume_after_failure(serial, folder, tmp_path):
     spec = sw.spec_from_dict(example_spec(chunk_size=4), base_dir=folder)
     out = tmp_path / "out"
-    with pytest.raises(sw._Interrupted):
-        sw._sweep(spec, out=out, workers=1, _stop_after=2)
+    with pytest.raises(executors.InjectedFailure):          # two chunks written, then a failure
+        sw.run_spectrum(spec, out=out, executor=executors.get_executor("serial", fail_after=2))
+    assert len(list((out / "chunks").glob("chunk-*.nc"))) == 2
     # a half-written temporary file and a corrupt chunk are recomputed, not trusted
     (out / "chunks" / ".chunk-00003.nc.tmp").write_bytes(b"partial")
     (out / "chunks" / "chunk-00004.nc").write_bytes(b"not netcdf")
-    ds, info = sw._sweep(spec, out=out, workers=2)
+    ds, info = sw.run_spectrum(spec, out=out, workers=2)
     assert info["reused_chunks"] == 2 and info["computed_chunks"] == 4
     xr.testing.assert_identical(ds.drop_attrs(), serial.drop_attrs())
-    _, again = sw._sweep(spec, out=out, workers=1)
+    _, again = sw.run_spectrum(spec, out=out, workers=1)
     assert again["computed_chunks"] == 0 and again["reused_chunks"] == 6
     # the same folder for another sweep is refused
     other = sw.spec_from_dict(example_spec(chunk_size=4, model="full"), base_dir=folder)
     with pytest.raises(rf.InputError, match="another sweep") as exc:
-        sw._sweep(other, out=out, workers=1)
+        sw.run_spectrum(other, out=out, workers=1)
     assert exc.value.field == "out"
 
 
@@ -162,7 +165,7 @@ def test_spectrum_command_files(folder, tmp_path):
     path = tmp_path / "spec.toml"
     path.write_text(_toml(spec))
     out = tmp_path / "out"
-    doc = sw.spectrum_command(path, out, workers=1, progress=False)
+    doc = spectrum_command(path, out, workers=1, progress=False)
     assert doc["analyses"] == 48 and doc["computed_chunks"] == doc["chunks"]
     for name in ("spectrum.nc", "summary.nc", "spectra-damping0.02.png", "spectra-dimensionless-damping0.05.png"):
         assert (out / name).is_file(), name
@@ -175,7 +178,7 @@ def test_spectrum_command_files(folder, tmp_path):
     summary = xr.open_dataset(out / "summary.nc")
     assert "overturned_fraction" in summary and summary.sizes["quantile"] == 3
     summary.close()
-    again = sw.spectrum_command(path, out, workers=2, progress=False, figures=False)
+    again = spectrum_command(path, out, workers=2, progress=False, figures=False)
     assert again["computed_chunks"] == 0 and again["reused_chunks"] == doc["chunks"]
 
 

@@ -15,8 +15,10 @@ from .model.rocking import Foundation, Podium, RockingSystem
 from .simulate import NumericalWarning, Response, simulate
 from .io.systems import PRESETS, load_system, preset, system_from_dict, system_to_dict
 from .model.uplifted import UpliftedModes, uplifted_modes
-from .studies.sweep import load_spec, run_sweep, summarize
-from .studies.fragility import fit_lognormal, pseudo_acceleration
+from .model.sdof import pseudo_acceleration
+from .studies.lognormal import fit_lognormal
+from .studies.spec import load_spec
+from .studies.spectra import run_sweep, summarize
 
 from .version import __version__
 

@@ -147,12 +147,13 @@ def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-
 @app.command()
 def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json or .toml)"),
              out: Path = typer.Option(..., "--out", help="output folder (a rerun resumes from it)"),
-             scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (tcp://host:8786)"),
-             workers: Optional[int] = typer.Option(None, "--workers", help="local worker processes (default: all cores)"),
+             scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                     help="Dask scheduler address (tcp://host:8786)"),
+             workers: Optional[int] = typer.Option(None, "--workers",
+                                                   help="local worker processes (default: all cores)"),
              json_: bool = typer.Option(False, "--json", help="print JSON")):
     """Response spectra (and overturning fragility) over a grid of systems and records."""
     from .io.output import dumps
-    from .studies.sweep import spectrum_command
     doc = spectrum_command(spec, out, scheduler=scheduler, workers=workers, progress=not json_)
     if json_:
         print(dumps(doc))
@@ -164,6 +165,56 @@ def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json o
               + (f", {rate:,.0f} analyses/s" if rate else ""))
     for f in doc["files"]:
         con.print(f"wrote {f}")
+
+
+def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client=None,
+                     progress=True, figures=True) -> dict:
+    """What ``rockflex spectrum SPEC --out DIR [--scheduler ADDRESS] [--workers N]`` does.
+
+    Runs the sweep of ``spec_path`` (resuming from ``out_dir/chunks``), writes
+    ``spectrum.nc`` (all analyses), ``summary.nc`` (statistics across records), the
+    spectra figures, and — when the spec asks for it — ``fragility.nc``,
+    ``fragility.csv``, ``fragility-records.csv`` and the fragility figures. Returns a
+    JSON-ready dict: ``out``, ``analyses``, ``chunks``, ``computed_chunks``,
+    ``reused_chunks``, ``backend``, ``workers``, ``seconds``, ``analyses_per_second``,
+    ``overturned_fraction``, ``files`` (and ``fragility``). ``figures=False`` skips the
+    figures (about a second each).
+    """
+    from .plotting.spectra import write_spectra_figures
+    from .studies.axes import whole
+    from .studies.spec import load_spec
+    from .studies.spectra import run_spectrum, summarize
+    from .studies.store import write_netcdf
+
+    spec = load_spec(spec_path)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError("out", f"not a folder: {out}")
+    out.mkdir(parents=True, exist_ok=True)
+    if workers is not None:
+        whole("workers", workers, minimum=1)
+    run = {"workers": workers, "scheduler": scheduler, "client": client, "progress": progress}
+    ds, info = run_spectrum(spec, out=out, **run)
+    summary = summarize(ds)
+    files = [write_netcdf(ds, out / "spectrum.nc"), write_netcdf(summary, out / "summary.nc")]
+    if figures:
+        files += write_spectra_figures(summary, out, ds)
+    doc = {"out": str(out), "analyses": info["units"], "chunks": info["chunks"],
+           "computed_chunks": info["computed_chunks"], "reused_chunks": info["reused_chunks"],
+           "backend": info["backend"], "workers": info["workers"], "seconds": round(info["seconds"], 3),
+           "analyses_per_second": None if info["rate"] is None else round(info["rate"], 1),
+           "overturned_fraction": float(ds["overturned"].mean())}
+    if spec.fragility is not None:
+        from .studies.fragility import run_fragility, write_fragility_outputs
+        fr, finfo = run_fragility(spec, out=out, **run)
+        files += write_fragility_outputs(fr, out, figures=figures)
+        doc["fragility"] = {"searches": finfo["units"], "computed_chunks": finfo["computed_chunks"],
+                            "reused_chunks": finfo["reused_chunks"], "seconds": round(finfo["seconds"], 3)}
+        if fr["median_pga"].size == 1:
+            doc["fragility"].update(median_pga=float(fr["median_pga"]), beta_pga=float(fr["beta_pga"]),
+                                    median_sa=float(fr["median_sa"]), beta_sa=float(fr["beta_sa"]))
+    doc["files"] = [str(f) for f in files]
+    return doc
 
 
 @app.command()

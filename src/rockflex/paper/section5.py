@@ -15,13 +15,13 @@ silently. The squared Pearson correlation is reported beside it.
 """
 from __future__ import annotations
 
-import os
-from concurrent.futures import ProcessPoolExecutor
+import functools
 from pathlib import Path
 
 import numpy as np
 
 from ..io.records import Record
+from ..studies.executors import get_executor
 
 SEED = 20260511
 """Seed of the random buildings (printed in the report)."""
@@ -56,26 +56,31 @@ def _systems(params: dict[str, np.ndarray]):
     return out
 
 
-_WORKER: dict = {}
+class _Buildings:
+    """The random buildings, shared by every task: their hybrid systems (both bases, full
+    model and 2DOF surrogate) are built once in each process that runs tasks."""
+
+    def __init__(self, params: dict[str, np.ndarray]):
+        self.params = params
+
+    @functools.cached_property
+    def hybrid(self) -> dict:
+        from ..model.hybrid import HybridSystem
+        systems = _systems(self.params)
+        return {b: [(HybridSystem(s, s.building.stories), HybridSystem(s, 1)) for s in systems[b]]
+                for b in BASES}
 
 
-def _init_worker(params):
-    from ..model.hybrid import HybridSystem
-    systems = _systems(params)
-    _WORKER["hybrid"] = {b: [(HybridSystem(s, s.building.stories), HybridSystem(s, 1)) for s in systems[b]]
-                         for b in BASES}
-
-
-def _run_record(args):
+def _run_record(buildings: _Buildings, args):
     """All buildings, both bases, both models, for one record: arrays (base, model, building)."""
     time, accel = args
     from ..simulate import run_hybrid
-    n = len(_WORKER["hybrid"]["foundation"])
+    n = len(buildings.hybrid["foundation"])
     out = {q: np.zeros((2, 2, n)) for q in ("u_max", "theta_max", "overturned")}
     for ib, base in enumerate(BASES):
         scale = FOUNDATION_SCALE if base == "foundation" else PODIUM_SCALE
         rec = Record(time, accel * scale)
-        for j, pair in enumerate(_WORKER["hybrid"][base]):
+        for j, pair in enumerate(buildings.hybrid[base]):
             for im, hs in enumerate(pair):
                 r = run_hybrid(hs, rec, series=False, energy=False)
                 out["u_max"][ib, im, j] = r.roof_displacement_max
@@ -85,22 +90,17 @@ def _run_record(args):
 
 
 def run_study(params, records: list[Record], *, workers: int | None = None, progress=None):
-    """Run every record; returns arrays (record, base, model[full, surrogate], building)."""
-    workers = workers or os.cpu_count() or 1
+    """Run every record; returns arrays (record, base, model[full, surrogate], building).
+    ``workers``: local processes (default: every core this process may use; one record or
+    one worker runs in this process), the executors of :mod:`rockflex.studies.executors`."""
     tasks = [(np.asarray(r.time), np.asarray(r.acceleration)) for r in records]
     results = []
-    if workers == 1 or len(tasks) == 1:
-        _init_worker(params)
-        for t in tasks:
-            results.append(_run_record(t))
+    backend = get_executor(workers=workers, tasks=len(tasks))
+    with backend.open(_Buildings(params), len(tasks)) as session:
+        for _, res in session.results(_run_record, tasks, ordered=True):
+            results.append(res)
             if progress:
                 progress()
-    else:
-        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(params,)) as ex:
-            for res in ex.map(_run_record, tasks):
-                results.append(res)
-                if progress:
-                    progress()
     return {q: np.stack([r[q] for r in results]) for q in ("u_max", "theta_max", "overturned")}
 
 
