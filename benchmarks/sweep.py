@@ -9,7 +9,7 @@
 The system is the 10-story shear building of the paper on a rocking foundation (base of
 one floor mass), surrogate model with one mode (2DOF), T_1 from 0.2 to 4 s, h*_1/B from
 3 to 11, the FEMA P695 far-field records unscaled. Every row runs the whole grid through
-:func:`rockflex.studies.sweep` with chunk files written to a fresh folder (what
+:func:`rockflex.studies.sweep.run_spectrum` with chunk files written to a fresh folder (what
 ``rockflex spectrum`` does), and checks that the results are identical to the first
 row's ("identical") (one-time costs — imports, loading the compiled engine — are paid before the
 timing, also on the Dask workers). "engine" is the bare loop over ``run_hybrid`` (one HybridSystem per system
@@ -66,8 +66,10 @@ def warm():
     """Import rockflex and load the compiled engine (and the NetCDF writer) in this
     process: the one-time costs that the rows below should not measure."""
     import tempfile
+
     import numpy as np
     import xarray as xr
+
     import rockflex as rf
     rf.simulate(rf.system_from_dict(rf.preset("section3-foundation")), rf.sine_pulse(1.0, 1.0, dt=0.01),
                 series=False, energy=False)
@@ -80,7 +82,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="10 periods x 44 records x 2 aspect ratios")
     ap.add_argument("--cores", default="1,2", help="comma-separated worker counts (default 1,2)")
-    ap.add_argument("--dask", action="store_true", help="also run on a dask LocalCluster of the largest count")
+    ap.add_argument("--dask", action="store_true",
+                    help="also run on a dask LocalCluster of the largest count")
     ap.add_argument("--no-engine", action="store_true", help="skip the engine-only row")
     ap.add_argument("--model", choices=["surrogate", "full"], default="surrogate",
                     help="the 2DOF surrogate (default) or the full 10-story model")
@@ -88,11 +91,9 @@ def main(argv=None):
                     help="the records resampled to 30 s at dt = 0.01 s (the throughput target's records)")
     args = ap.parse_args(argv)
 
-    import xarray as xr
     from rich.console import Console
     from rich.table import Table
 
-    import rockflex as rf
     from rockflex.studies import sweep as sw
 
     t0 = time.perf_counter()
@@ -114,7 +115,8 @@ def main(argv=None):
         with tempfile.TemporaryDirectory() as out:
             if kind == "dask":
                 from distributed import Client, LocalCluster
-                with LocalCluster(n_workers=c, threads_per_worker=1, dashboard_address=None) as cl, Client(cl) as client:
+                with LocalCluster(n_workers=c, threads_per_worker=1, dashboard_address=None) as cl, \
+                        Client(cl) as client:
                     client.run(warm)
                     ds, info = sw.run_spectrum(s, out=out, client=client)
             else:
@@ -124,8 +126,8 @@ def main(argv=None):
         else:
             same = "yes" if ds.identical(reference) else "NO"
         cpu1 = os.times()
-        cpu = None if kind == "dask" else sum(getattr(cpu1, k) - getattr(cpu0, k)
-                                               for k in ("user", "system", "children_user", "children_system"))
+        times = ("user", "system", "children_user", "children_system")
+        cpu = None if kind == "dask" else sum(getattr(cpu1, k) - getattr(cpu0, k) for k in times)
         rate = info["rate"]
         if c == 1 and base_rate is None:
             base_rate = rate
@@ -133,14 +135,15 @@ def main(argv=None):
         rows.append((label, c, info["units"], info["seconds"], rate, eff, same, cpu))
 
     con = Console(width=max(120, Console().width))
-    table = Table(title=f"2DOF spectrum: {s.shape[0]} periods x {s.shape[1]} aspect ratios x {s.shape[2]} records"
-                        f" = {s.size} analyses (records loaded in {load:.1f} s)")
+    table = Table(title=f"2DOF spectrum: {s.shape[0]} periods x {s.shape[1]} aspect ratios x "
+                        f"{s.shape[2]} records = {s.size} analyses (records loaded in {load:.1f} s)")
     for col in ("run", "cores", "analyses", "wall s", "analyses/s", "parallel efficiency", "CPU s",
                 "analyses/CPU-s", "identical"):
         table.add_column(col, justify="right")
     for label, c, n, secs, rate, eff, same, cpu in rows:
-        table.add_row(label, str(c), str(n), f"{secs:.2f}", f"{rate:,.0f}", "-" if eff is None else f"{eff:.0%}",
-                      "-" if cpu is None else f"{cpu:.1f}", "-" if cpu is None else f"{n / cpu:,.0f}", same)
+        table.add_row(label, str(c), str(n), f"{secs:.2f}", f"{rate:,.0f}",
+                      "-" if eff is None else f"{eff:.0%}", "-" if cpu is None else f"{cpu:.1f}",
+                      "-" if cpu is None else f"{n / cpu:,.0f}", same)
     con.print(table)
     load = os.getloadavg()
     con.print(f"load average at the end {load[0]:.1f} on {os.cpu_count()} CPUs (other processes distort the "

@@ -130,6 +130,7 @@ def test_fragility_over_a_sweep(tmp_path):
     """A spec with a ``fragility`` table: one search per system point and record, a fit
     per system point, resumable like the spectrum."""
     import json
+
     from rockflex.cli import spectrum_command
     for i in range(3):
         r = _record(10 + i, n=1000)
@@ -145,10 +146,12 @@ def test_fragility_over_a_sweep(tmp_path):
     for p in (0.5, 1.0):
         pt = ds.sel(period=p)
         fit = fr.fit_lognormal(pt["pga_collapse"].values, method="moments")
-        assert float(pt["median_pga"]) == pytest.approx(fit.median) and float(pt["beta_pga"]) == pytest.approx(fit.beta)
+        assert float(pt["median_pga"]) == pytest.approx(fit.median)
+        assert float(pt["beta_pga"]) == pytest.approx(fit.beta)
     ds.close()
     rows = (tmp_path / "out" / "fragility.csv").read_text().splitlines()
     assert rows[0].startswith("period,T1,median_pga") and len(rows) == 3
     assert (tmp_path / "out" / "fragility-medians.png").is_file()
-    again = spectrum_command(tmp_path / "spec.json", tmp_path / "out", workers=1, progress=False, figures=False)
+    again = spectrum_command(tmp_path / "spec.json", tmp_path / "out", workers=1, progress=False,
+                             figures=False)
     assert again["fragility"]["computed_chunks"] == 0

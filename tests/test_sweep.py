@@ -60,8 +60,8 @@ def test_example_form_and_labels(serial, folder):
     assert ds["theta_max"].dims == ("period", "aspect_ratio", "record")
     assert ds["aspect_ratio"].values.tolist() == [3.0, 5.0, 7.0, 9.0]
     assert ds["record"].values.tolist() == ["a", "b"]
-    for v in ("theta_max", "theta_ratio", "roof_displacement_max", "roof_drift_ratio", "base_shear_coefficient",
-              "overturned", "uplifts"):
+    for v in ("theta_max", "theta_ratio", "roof_displacement_max", "roof_drift_ratio",
+              "base_shear_coefficient", "overturned", "uplifts"):
         assert v in ds
     # every grid point is the engine's own answer, derived ratios as documented
     rec = rf.read_record(folder / "b.AT2")
@@ -95,8 +95,8 @@ def test_local_processes_and_dask_equal_serial(serial, folder):
     procs = sw.run_sweep(example_spec(chunk_size=5), base_dir=folder, workers=2)
     xr.testing.assert_identical(procs.drop_attrs(), serial.drop_attrs())     # other chunks, same numbers
     spec = sw.spec_from_dict(example_spec(), base_dir=folder)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
         ds = sw.run_sweep(spec, client=client)
     xr.testing.assert_identical(ds, serial)
     for name in ds.data_vars:
@@ -167,7 +167,8 @@ def test_spectrum_command_files(folder, tmp_path):
     out = tmp_path / "out"
     doc = spectrum_command(path, out, workers=1, progress=False)
     assert doc["analyses"] == 48 and doc["computed_chunks"] == doc["chunks"]
-    for name in ("spectrum.nc", "summary.nc", "spectra-damping0.02.png", "spectra-dimensionless-damping0.05.png"):
+    for name in ("spectrum.nc", "summary.nc", "spectra-damping0.02.png",
+                 "spectra-dimensionless-damping0.05.png"):
         assert (out / name).is_file(), name
     ds = xr.open_dataset(out / "spectrum.nc")
     assert ds["theta_max"].dims == ("damping", "period", "aspect_ratio", "record")
@@ -210,7 +211,8 @@ def test_python_arguments_and_pulses():
     assert pulses["theta_max"].dims == ("period", "aspect_ratio", "pulse_amplitude", "pulse_period", "record")
     assert pulses["record"].values.tolist() == ["sine", "cycloidal-b"]
     p = float(pulses["p"].sel(period=1.0, aspect_ratio=4))
-    assert float(pulses["omega_p_over_p"].sel(period=1.0, aspect_ratio=4, pulse_period=2.0)) == pytest.approx(np.pi / p)
+    ratio = float(pulses["omega_p_over_p"].sel(period=1.0, aspect_ratio=4, pulse_period=2.0))
+    assert ratio == pytest.approx(np.pi / p)
     s = rf.system_from_dict({"building": dict(SYSTEM["building"], period=1.0),
                              "base": {"kind": "foundation", "aspect_ratio": 6}})
     r = rf.simulate(s, rf.sine_pulse(0.5, 0.3 * rf.G, dt=0.005), series=False, energy=False)

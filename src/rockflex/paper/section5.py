@@ -95,7 +95,10 @@ def run_study(params, records: list[Record], *, workers: int | None = None, prog
     one worker runs in this process), the executors of :mod:`rockflex.studies.executors`."""
     tasks = [(np.asarray(r.time), np.asarray(r.acceleration)) for r in records]
     results = []
-    backend = get_executor(workers=workers, tasks=len(tasks))
+    # fork even while the paper's progress bar runs its thread (as §5 always did): the
+    # workers only compute, and they inherit the engine compiled by the Northridge run —
+    # forkserver workers would import and load it again (~8 s of a quick run)
+    backend = get_executor(workers=workers, tasks=len(tasks), start_method="fork")
     with backend.open(_Buildings(params), len(tasks)) as session:
         for _, res in session.results(_run_record, tasks, ordered=True):
             results.append(res)
@@ -139,75 +142,23 @@ def agreement(res: dict, irec: int) -> dict:
     return out
 
 
-# ---- figures ----------------------------------------------------------------------
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
+# ---- figures (drawn by rockflex.plotting.surrogate) ----------------------------------
 
 def scatter_figure(res, irec, base, path: Path, title: str):
     """Full model vs 2DOF surrogate, u_max and θ_max, 1:1 line, R², overturned marked."""
-    plt = _plt()
+    from ..plotting.surrogate import plot_surrogate_scatter
     ib = BASES.index(base)
-    ov_f = res["overturned"][irec, ib, 0].astype(bool)
-    ov_s = res["overturned"][irec, ib, 1].astype(bool)
-    keep = ~ov_f & ~ov_s
     agr = agreement(res, irec)[base]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), constrained_layout=True)
-    for ax, q, unit, fac in ((axes[0], "u_max", "mm", 1e3), (axes[1], "theta_max", "mrad", 1e3)):
-        x, y = res[q][irec, ib, 0] * fac, res[q][irec, ib, 1] * fac
-        ax.scatter(x[keep], y[keep], s=16, color="C0", label=f"{keep.sum()} buildings")
-        if (~keep).any():
-            ax.scatter(x[~keep], y[~keep], s=30, marker="x", color="C3",
-                       label=f"overturned: full {ov_f.sum()}, 2DOF {ov_s.sum()} (excluded from R²)")
-        hi = max(np.max(x), np.max(y)) * 1.05 if x.size else 1.0
-        ax.plot([0, hi], [0, hi], color="k", lw=0.8, label="1:1")
-        ax.set_xlim(0, hi)
-        ax.set_ylim(0, hi)
-        ax.set_aspect("equal")
-        name = "u_max (roof)" if q == "u_max" else "θ_max"
-        ax.set_xlabel(f"full model {name} [{unit}]")
-        ax.set_ylabel(f"2DOF surrogate {name} [{unit}]")
-        ax.set_title(f"{name}: R² = {agr[q]['r2']:.3f} (paper {PAPER_R2[base][q]})", fontsize=10)
-        ax.legend(fontsize=7, loc="upper left")
-        ax.grid(alpha=0.3)
-    fig.suptitle(title, fontsize=11)
-    fig.savefig(path, dpi=150)
-    fig.savefig(path.with_suffix(".pdf"))
-    plt.close(fig)
+    plot_surrogate_scatter({q: (res[q][irec, ib, 0], res[q][irec, ib, 1]) for q in QUANTITIES},
+                           (res["overturned"][irec, ib, 0], res["overturned"][irec, ib, 1]),
+                           {q: agr[q]["r2"] for q in QUANTITIES}, PAPER_R2[base], path, title)
 
 
 def suite_figure(per_record: list[dict], path: Path):
     """Distribution of R² per record (θ_max and u_max, both systems)."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True, sharey=True)
-    for ax, base in zip(axes, BASES):
-        data, labels = [], []
-        for q in QUANTITIES:
-            v = np.array([a[base][q]["r2"] for a in per_record], float)
-            data.append(v[np.isfinite(v)])
-            labels.append("u_max" if q == "u_max" else "θ_max")
-        ax.boxplot(data, showfliers=True)
-        ax.set_xticks([1, 2], labels)
-        for i, v in enumerate(data, start=1):
-            ax.scatter(np.full(v.size, i) + np.random.default_rng(0).uniform(-0.12, 0.12, v.size), v, s=8,
-                       alpha=0.5, color="C0")
-        for q_i, q in enumerate(QUANTITIES, start=1):
-            ax.scatter([q_i], [PAPER_R2[base][q]], marker="*", s=120, color="C3", zorder=5,
-                       label="paper (Northridge)" if q_i == 1 else None)
-        ax.axhline(0.8, color="grey", lw=0.8, ls="--")
-        ax.set_title(f"{base} ({'×%g' % (FOUNDATION_SCALE if base == 'foundation' else PODIUM_SCALE)} records)")
-        ax.set_ylabel("R² of the 2DOF surrogate, per record")
-        ax.set_ylim(min(0.0, *(np.min(d) for d in data if d.size)) - 0.02, 1.02)
-        ax.legend(fontsize=8, loc="lower left")
-        ax.grid(alpha=0.3)
-    fig.suptitle("FEMA P695 far-field + near-field components: surrogate R² per record", fontsize=11)
-    fig.savefig(path, dpi=150)
-    fig.savefig(path.with_suffix(".pdf"))
-    plt.close(fig)
+    from ..plotting.surrogate import plot_suite_r2
+    r2 = {base: {q: [a[base][q]["r2"] for a in per_record] for q in QUANTITIES} for base in BASES}
+    plot_suite_r2(r2, PAPER_R2, {"foundation": FOUNDATION_SCALE, "podium": PODIUM_SCALE}, path)
 
 
 # ---- the section --------------------------------------------------------------------
@@ -229,21 +180,12 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None, suite: list
                                            f"{northridge.name or 'Northridge'} × {scale:g}")
         figures.append({"path": path, "caption": f"Fig {fig_no} — full model vs 2DOF surrogate, {n} random "
                                                  f"buildings on a {base} (seed {SEED})."})
-    rows = ["| system | quantity | R² (ours, about 1:1) | Pearson r² (ours) | R² (paper) | buildings | overturned full / 2DOF |",
-            "|---|---|---|---|---|---|---|"]
-    for base in BASES:
-        ib = BASES.index(base)
-        ovf, ovs = int(res["overturned"][0, ib, 0].sum()), int(res["overturned"][0, ib, 1].sum())
-        for q in QUANTITIES:
-            rows.append(f"| {base} | {q} | {agr[base][q]['r2']:.3f} | {agr[base][q]['pearson_r2']:.3f} | "
-                        f"{PAPER_R2[base][q]} | {agr[base]['n']} | {ovf} / {ovs} |")
     tables.append({"title": f"§5: R² of the 2DOF surrogate on {n} random buildings (seed {SEED})",
-                   "markdown": "\n".join(rows)})
+                   "markdown": _northridge_table(res, agr)})
     results = {"seed": SEED, "buildings": {k: v.tolist() for k, v in params.items()},
                "northridge": {"agreement": agr,
                               "u_max": res["u_max"][0].tolist(), "theta_max": res["theta_max"][0].tolist(),
                               "overturned": res["overturned"][0].astype(bool).tolist()}}
-
     if suite:
         sres = run_study(params, suite, workers=workers, progress=progress)
         per = [agreement(sres, i) for i in range(len(suite))]
@@ -251,39 +193,70 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None, suite: list
         suite_figure(per, path)
         figures.append({"path": path, "caption": f"Beyond the paper — R² of the 2DOF surrogate for each of "
                                                  f"{len(suite)} FEMA P695 components ({n} buildings each)."})
-        summary_rows = ["| system | quantity | median R² | 10th percentile | min | records with R² < 0.8 |",
-                        "|---|---|---|---|---|---|"]
-        stats = {}
-        for base in BASES:
-            stats[base] = {}
-            for q in QUANTITIES:
-                v = np.array([a[base][q]["r2"] for a in per], float)
-                v = v[np.isfinite(v)]
-                st = {"median": float(np.median(v)), "p10": float(np.percentile(v, 10)), "min": float(v.min()),
-                      "below_0.8": int((v < 0.8).sum()), "records": int(v.size)}
-                stats[base][q] = st
-                summary_rows.append(f"| {base} | {q} | {st['median']:.3f} | {st['p10']:.3f} | {st['min']:.3f} | "
-                                    f"{st['below_0.8']} of {st['records']} |")
+        stats, stats_table = _r2_stats(per)
+        conf, conf_table = _confusion(per)
         tables.append({"title": "Beyond the paper: R² per record over the FEMA P695 suites",
-                       "markdown": "\n".join(summary_rows)})
-        conf_rows = ["| system | both overturn | only full overturns (surrogate misses) | "
-                     "only 2DOF overturns (false alarm) | neither | agreement |", "|---|---|---|---|---|---|"]
-        conf = {}
-        for base in BASES:
-            c = {k: sum(a[base]["confusion"][k] for a in per) for k in ("both", "full_only", "surrogate_only", "neither")}
-            conf[base] = c
-            total = sum(c.values())
-            conf_rows.append(f"| {base} | {c['both']} | {c['full_only']} | {c['surrogate_only']} | {c['neither']} | "
-                             f"{(c['both'] + c['neither']) / total:.1%} |")
+                       "markdown": stats_table})
         tables.append({"title": "Beyond the paper: does the 2DOF surrogate get overturning right? "
-                                "(building × record cases)", "markdown": "\n".join(conf_rows)})
-        worst = {base: sorted(range(len(suite)), key=lambda i: per[i][base]["theta_max"]["r2"]
-                              if np.isfinite(per[i][base]["theta_max"]["r2"]) else -np.inf)[:3] for base in BASES}
+                                "(building × record cases)", "markdown": conf_table})
         results["suite"] = {"records": [r.name for r in suite], "per_record": per, "r2_stats": stats,
-                            "confusion": conf,
-                            "worst_theta_records": {b: [suite[i].name for i in w] for b, w in worst.items()}}
+                            "confusion": conf, "worst_theta_records": _worst_theta(per, suite)}
         notes.append(_trust_statement(stats, conf))
     return {"results": results, "figures": figures, "tables": tables, "notes": notes}
+
+
+def _northridge_table(res: dict, agr: dict) -> str:
+    rows = ["| system | quantity | R² (ours, about 1:1) | Pearson r² (ours) | R² (paper) | buildings | "
+            "overturned full / 2DOF |",
+            "|---|---|---|---|---|---|---|"]
+    for ib, base in enumerate(BASES):
+        ovf, ovs = int(res["overturned"][0, ib, 0].sum()), int(res["overturned"][0, ib, 1].sum())
+        for q in QUANTITIES:
+            rows.append(f"| {base} | {q} | {agr[base][q]['r2']:.3f} | {agr[base][q]['pearson_r2']:.3f} | "
+                        f"{PAPER_R2[base][q]} | {agr[base]['n']} | {ovf} / {ovs} |")
+    return "\n".join(rows)
+
+
+def _r2_stats(per: list[dict]) -> tuple[dict, str]:
+    """Median, 10th percentile, minimum and count below 0.8 of the R² per record; the table."""
+    rows = ["| system | quantity | median R² | 10th percentile | min | records with R² < 0.8 |",
+            "|---|---|---|---|---|---|"]
+    stats = {}
+    for base in BASES:
+        stats[base] = {}
+        for q in QUANTITIES:
+            v = np.array([a[base][q]["r2"] for a in per], float)
+            v = v[np.isfinite(v)]
+            st = {"median": float(np.median(v)), "p10": float(np.percentile(v, 10)),
+                  "min": float(v.min()), "below_0.8": int((v < 0.8).sum()), "records": int(v.size)}
+            stats[base][q] = st
+            rows.append(f"| {base} | {q} | {st['median']:.3f} | {st['p10']:.3f} | {st['min']:.3f} | "
+                        f"{st['below_0.8']} of {st['records']} |")
+    return stats, "\n".join(rows)
+
+
+def _confusion(per: list[dict]) -> tuple[dict, str]:
+    """Overturning calls of the surrogate against the full model, summed over records; the table."""
+    rows = ["| system | both overturn | only full overturns (surrogate misses) | "
+            "only 2DOF overturns (false alarm) | neither | agreement |", "|---|---|---|---|---|---|"]
+    conf = {}
+    for base in BASES:
+        c = {k: sum(a[base]["confusion"][k] for a in per)
+             for k in ("both", "full_only", "surrogate_only", "neither")}
+        conf[base] = c
+        total = sum(c.values())
+        rows.append(f"| {base} | {c['both']} | {c['full_only']} | {c['surrogate_only']} | "
+                    f"{c['neither']} | {(c['both'] + c['neither']) / total:.1%} |")
+    return conf, "\n".join(rows)
+
+
+def _worst_theta(per: list[dict], suite: list[Record]) -> dict:
+    """The three records of lowest θ_max R² (no R² counts as lowest), per base."""
+    def r2(i, base):
+        v = per[i][base]["theta_max"]["r2"]
+        return v if np.isfinite(v) else -np.inf
+    worst = {base: sorted(range(len(suite)), key=lambda i: r2(i, base))[:3] for base in BASES}
+    return {b: [suite[i].name for i in w] for b, w in worst.items()}
 
 
 def _trust_statement(stats, conf) -> str:
@@ -295,12 +268,13 @@ def _trust_statement(stats, conf) -> str:
         parts.append(
             f"On a {base}, the 2DOF surrogate's θ_max has a median R² of {th['median']:.2f} across records "
             f"({th['below_0.8']} of {th['records']} records below 0.8) and its roof displacement "
-            f"{u['median']:.2f} ({u['below_0.8']} below 0.8); it calls overturning the same way as the full "
-            f"model in {(c['both'] + c['neither']) / total:.1%} of cases, missing {c['full_only']} overturnings "
-            f"and raising {c['surrogate_only']} false alarms.")
+            f"{u['median']:.2f} ({u['below_0.8']} below 0.8); it calls overturning the same way as the "
+            f"full model in {(c['both'] + c['neither']) / total:.1%} of cases, missing {c['full_only']} "
+            f"overturnings and raising {c['surrogate_only']} false alarms.")
     parts.append("Where the podium barely rocks (records scaled by 0.2 leave many buildings near the "
                  "uplift threshold, and records under which no building rocks give no R² at all), the "
-                 "2DOF's θ_max error is of the size of θ_max itself and its R² is low; its roof displacement "
-                 "stays reliable. In short: trust the 2DOF surrogate for θ_max and u_max on a foundation and "
-                 "for u_max on a podium; check θ_max on a podium with the full model when rocking is marginal.")
+                 "2DOF's θ_max error is of the size of θ_max itself and its R² is low; its roof "
+                 "displacement stays reliable. In short: trust the 2DOF surrogate for θ_max and u_max on a "
+                 "foundation and for u_max on a podium; check θ_max on a podium with the full model when "
+                 "rocking is marginal.")
     return " ".join(parts)

@@ -148,15 +148,16 @@ class ProcessBackend(Backend):
 
     name = "processes"
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, start_method: str | None = None):
         self.workers = worker_count(workers)
+        self.start_method = start_method
 
     @contextmanager
     def open(self, shared, tasks: int):
         n = min(self.workers, max(1, tasks))
         key = uuid.uuid4().hex
-        pool = cf.ProcessPoolExecutor(max_workers=n, mp_context=mp_context(), initializer=_install,
-                                      initargs=(key, shared))
+        pool = cf.ProcessPoolExecutor(max_workers=n, mp_context=mp_context(self.start_method),
+                                      initializer=_install, initargs=(key, shared))
         try:
             yield Session(pool, _InWorker(key), n)
         except BaseException:
@@ -209,7 +210,8 @@ EXECUTORS = {"serial": SerialBackend, "processes": ProcessBackend, "dask": DaskB
 
 
 def get_executor(kind: str | None = None, *, workers=None, scheduler: str | None = None, client=None,
-                 tasks: int | None = None, fail_after: int | None = None) -> Backend:
+                 tasks: int | None = None, start_method: str | None = None,
+                 fail_after: int | None = None) -> Backend:
     """The backend that runs a study's tasks.
 
     Parameters
@@ -219,6 +221,8 @@ def get_executor(kind: str | None = None, *, workers=None, scheduler: str | None
     workers : local processes (default: :func:`default_workers`)
     scheduler, client : a Dask scheduler address or a :class:`distributed.Client`
     tasks : the number of tasks, when known
+    start_method : (processes) a :mod:`multiprocessing` start method to use where the
+        platform has it, instead of the choice of :func:`mp_context`
     fail_after : (serial only) fail every task after that many — a test hook
 
     Returns
@@ -238,7 +242,7 @@ def get_executor(kind: str | None = None, *, workers=None, scheduler: str | None
     if kind == "serial":
         return SerialBackend(fail_after)
     if kind == "processes":
-        return ProcessBackend(n)
+        return ProcessBackend(n, start_method)
     return DaskBackend(client, scheduler)
 
 
@@ -267,12 +271,15 @@ class _InWorker:
         return _installed, (self.key,)
 
 
-def mp_context():
-    """``fork`` when this process has one thread (workers start at once, the shared data
-    and the compiled engine inherited); otherwise — forking a threaded process is
-    unsafe — ``forkserver`` with rockflex preloaded (no re-import of ``__main__``), and
-    ``spawn`` where neither exists."""
+def mp_context(start_method: str | None = None):
+    """``start_method`` where the platform has it; else ``fork`` when this process has one
+    thread (workers start at once, the shared data and the compiled engine inherited);
+    otherwise — forking a threaded process is unsafe — ``forkserver`` with rockflex
+    preloaded, and ``spawn`` where neither exists (both import ``__main__`` again: a
+    script needs the ``if __name__ == "__main__":`` guard)."""
     methods = multiprocessing.get_all_start_methods()
+    if start_method in methods:
+        return multiprocessing.get_context(start_method)
     if "fork" in methods and threading.active_count() == 1:
         return multiprocessing.get_context("fork")
     if "forkserver" in methods:
