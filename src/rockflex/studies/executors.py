@@ -7,6 +7,7 @@ worker once — inherited by forked processes or pickled once per process, scatt
 every Dask worker — and each submitted task carries only a small handle to it."""
 from __future__ import annotations
 
+import abc
 import concurrent.futures as cf
 import multiprocessing
 import os
@@ -87,17 +88,16 @@ class Session:
 
 # ---- the backends ---------------------------------------------------------------------
 
-class Backend:
-    """One way of running tasks; :meth:`open` yields a :class:`Session`."""
+class Backend(abc.ABC):
+    """One way of running tasks (the common interface of the backends, as xarray's
+    ``ChunkManagerEntrypoint``); ``name`` labels it in run information."""
 
     name = ""
 
-    @contextmanager
-    def open(self, shared, tasks: int):        # pragma: no cover - interface
-        """Start the executor for ``tasks`` tasks that share ``shared``; yield a Session;
-        shut it down (cancelling what is left if the body raised)."""
-        raise NotImplementedError
-        yield
+    @abc.abstractmethod
+    def open(self, shared, tasks: int):
+        """A context manager: start the executor for ``tasks`` tasks that share ``shared``,
+        yield a :class:`Session`, shut it down (cancelling what is left if the body raised)."""
 
 
 class InjectedFailure(RuntimeError):
