@@ -16,6 +16,7 @@ silently. The squared Pearson correlation is reported beside it.
 from __future__ import annotations
 
 import functools
+import multiprocessing
 from pathlib import Path
 
 import numpy as np
@@ -95,10 +96,11 @@ def run_study(params, records: list[Record], *, workers: int | None = None, prog
     one worker runs in this process), the executors of :mod:`rockflex.studies.executors`."""
     tasks = [(np.asarray(r.time), np.asarray(r.acceleration)) for r in records]
     results = []
-    # fork even while the paper's progress bar runs its thread (as §5 always did): the
-    # workers only compute, and they inherit the engine compiled by the Northridge run —
-    # forkserver workers would import and load it again (~8 s of a quick run)
-    backend = get_executor(workers=workers, tasks=len(tasks), start_method="fork")
+    # the platform's default start method, as §5 always used — on Linux fork, even while
+    # the paper's progress bar runs its thread: the workers only compute, and they inherit
+    # the engine compiled by the Northridge run (forkserver workers would import and load
+    # it again, ~8 s of a quick run)
+    backend = get_executor(workers=workers, tasks=len(tasks), start_method=multiprocessing.get_start_method())
     with backend.open(_Buildings(params), len(tasks)) as session:
         for _, res in session.results(_run_record, tasks, ordered=True):
             results.append(res)
