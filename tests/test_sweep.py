@@ -15,6 +15,8 @@ import pytest
 import xarray as xr
 
 import rockflex as rf
+from rockflex.cli import spectrum_command
+from rockflex.studies import executors
 from rockflex.studies import sweep as sw
 
 SYSTEM = {"building": {"kind": "shear", "stories": 10, "story_mass": 1e5}, "base": {"kind": "foundation"}}
@@ -58,8 +60,8 @@ def test_example_form_and_labels(serial, folder):
     assert ds["theta_max"].dims == ("period", "aspect_ratio", "record")
     assert ds["aspect_ratio"].values.tolist() == [3.0, 5.0, 7.0, 9.0]
     assert ds["record"].values.tolist() == ["a", "b"]
-    for v in ("theta_max", "theta_ratio", "roof_displacement_max", "roof_drift_ratio", "base_shear_coefficient",
-              "overturned", "uplifts"):
+    for v in ("theta_max", "theta_ratio", "roof_displacement_max", "roof_drift_ratio",
+              "base_shear_coefficient", "overturned", "uplifts"):
         assert v in ds
     # every grid point is the engine's own answer, derived ratios as documented
     rec = rf.read_record(folder / "b.AT2")
@@ -93,8 +95,8 @@ def test_local_processes_and_dask_equal_serial(serial, folder):
     procs = sw.run_sweep(example_spec(chunk_size=5), base_dir=folder, workers=2)
     xr.testing.assert_identical(procs.drop_attrs(), serial.drop_attrs())     # other chunks, same numbers
     spec = sw.spec_from_dict(example_spec(), base_dir=folder)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
         ds = sw.run_sweep(spec, client=client)
     xr.testing.assert_identical(ds, serial)
     for name in ds.data_vars:
@@ -127,7 +129,7 @@ def test_resume_after_kill(serial, folder, tmp_path):
     done = sorted(chunks.glob("chunk-*.nc"))
     assert 2 <= len(done) < 96, err
     before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in done}
-    ds, info = sw._sweep(sw.load_spec(tmp_path / "spec.json"), out=out, workers=1)
+    ds, info = sw.run_spectrum(sw.load_spec(tmp_path / "spec.json"), out=out, workers=1)
     assert info["reused_chunks"] == len(done) and info["computed_chunks"] == 96 - len(done)
     for p in done:                                    # nothing finished was touched
         assert (p.stat().st_mtime_ns, p.read_bytes()) == before[p.name]
@@ -138,20 +140,21 @@ def test_resume_after_kill(serial, folder, tmp_path):
 def test_resume_after_failure(serial, folder, tmp_path):
     spec = sw.spec_from_dict(example_spec(chunk_size=4), base_dir=folder)
     out = tmp_path / "out"
-    with pytest.raises(sw._Interrupted):
-        sw._sweep(spec, out=out, workers=1, _stop_after=2)
+    with pytest.raises(executors.InjectedFailure):          # two chunks written, then a failure
+        sw.run_spectrum(spec, out=out, executor=executors.get_executor("serial", fail_after=2))
+    assert len(list((out / "chunks").glob("chunk-*.nc"))) == 2
     # a half-written temporary file and a corrupt chunk are recomputed, not trusted
     (out / "chunks" / ".chunk-00003.nc.tmp").write_bytes(b"partial")
     (out / "chunks" / "chunk-00004.nc").write_bytes(b"not netcdf")
-    ds, info = sw._sweep(spec, out=out, workers=2)
+    ds, info = sw.run_spectrum(spec, out=out, workers=2)
     assert info["reused_chunks"] == 2 and info["computed_chunks"] == 4
     xr.testing.assert_identical(ds.drop_attrs(), serial.drop_attrs())
-    _, again = sw._sweep(spec, out=out, workers=1)
+    _, again = sw.run_spectrum(spec, out=out, workers=1)
     assert again["computed_chunks"] == 0 and again["reused_chunks"] == 6
     # the same folder for another sweep is refused
     other = sw.spec_from_dict(example_spec(chunk_size=4, model="full"), base_dir=folder)
     with pytest.raises(rf.InputError, match="another sweep") as exc:
-        sw._sweep(other, out=out, workers=1)
+        sw.run_spectrum(other, out=out, workers=1)
     assert exc.value.field == "out"
 
 
@@ -162,9 +165,10 @@ def test_spectrum_command_files(folder, tmp_path):
     path = tmp_path / "spec.toml"
     path.write_text(_toml(spec))
     out = tmp_path / "out"
-    doc = sw.spectrum_command(path, out, workers=1, progress=False)
+    doc = spectrum_command(path, out, workers=1, progress=False)
     assert doc["analyses"] == 48 and doc["computed_chunks"] == doc["chunks"]
-    for name in ("spectrum.nc", "summary.nc", "spectra-damping0.02.png", "spectra-dimensionless-damping0.05.png"):
+    for name in ("spectrum.nc", "summary.nc", "spectra-damping0.02.png",
+                 "spectra-dimensionless-damping0.05.png"):
         assert (out / name).is_file(), name
     ds = xr.open_dataset(out / "spectrum.nc")
     assert ds["theta_max"].dims == ("damping", "period", "aspect_ratio", "record")
@@ -175,7 +179,7 @@ def test_spectrum_command_files(folder, tmp_path):
     summary = xr.open_dataset(out / "summary.nc")
     assert "overturned_fraction" in summary and summary.sizes["quantile"] == 3
     summary.close()
-    again = sw.spectrum_command(path, out, workers=2, progress=False, figures=False)
+    again = spectrum_command(path, out, workers=2, progress=False, figures=False)
     assert again["computed_chunks"] == 0 and again["reused_chunks"] == doc["chunks"]
 
 
@@ -207,7 +211,8 @@ def test_python_arguments_and_pulses():
     assert pulses["theta_max"].dims == ("period", "aspect_ratio", "pulse_amplitude", "pulse_period", "record")
     assert pulses["record"].values.tolist() == ["sine", "cycloidal-b"]
     p = float(pulses["p"].sel(period=1.0, aspect_ratio=4))
-    assert float(pulses["omega_p_over_p"].sel(period=1.0, aspect_ratio=4, pulse_period=2.0)) == pytest.approx(np.pi / p)
+    ratio = float(pulses["omega_p_over_p"].sel(period=1.0, aspect_ratio=4, pulse_period=2.0))
+    assert ratio == pytest.approx(np.pi / p)
     s = rf.system_from_dict({"building": dict(SYSTEM["building"], period=1.0),
                              "base": {"kind": "foundation", "aspect_ratio": 6}})
     r = rf.simulate(s, rf.sine_pulse(0.5, 0.3 * rf.G, dt=0.005), series=False, energy=False)
