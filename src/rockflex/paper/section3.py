@@ -237,21 +237,54 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
 
     main = {}
     for base, fig_no in (("foundation", 3), ("podium", 4)):
-        main[base] = {k: _study(k, base, shape, eta=ETA if base == "podium" else None) for k in KINDS}
-        path = out_dir / f"fig{fig_no}_{base}_frequency_ratios.png"
-        ratio_figure(base, main[base], path, fig_no, pdf=not quick)
-        lo, hi = AR_RANGE[base]
-        figures.append({"path": path, "caption": (
-            f"Fig {fig_no} — ω₁*/ω₁ (top) and ω₂*/ω₂ (bottom) of {STORIES}-story shear (left) and flexural "
-            f"(right) buildings on a rocking {base}, over T₁ = {PERIOD_RANGE[0]:g}–{PERIOD_RANGE[1]:g} s and "
-            f"{AR_LABEL[base]} = {lo:g}–{hi:g}; white dashed: p/ω₁; pink dotted: where the shear and "
-            f"flexural buildings' ratios are equal.")})
+        main[base], figure = _ratio_map_figure(base, fig_no, shape, out_dir, quick=quick)
+        figures.append(figure)
         if progress:
             progress(advance=1)
 
-    # ---- variants: ranges -----------------------------------------------------------
+    ranges = _variant_ranges(main, vshape)
+    results["ranges"] = ranges
+    tables.append(_ranges_table(ranges))
+    if progress:
+        progress(advance=1)
+
+    checks = _comparison(main)
+    results["comparison"] = checks
+    claims = (_foundation_range_claims(ranges["foundation"]["N10"])
+              + _foundation_shape_claims(checks["foundation"])
+              + _podium_claims(ranges["podium"]["N10"], checks["podium"])
+              + _variant_claims(ranges))
+    results["claims"] = claims
+    tables.append(_claims_table(claims))
+
+    notes.append(_FREQUENCY_NOTE)
+    notes.append(_differences_note(checks, ranges))
+    return {"results": results, "figures": figures, "tables": tables, "notes": notes}
+
+
+# ---- Figs 3 and 4 -----------------------------------------------------------------------
+
+def _ratio_map_figure(base: str, fig_no: int, shape, out_dir: Path, *, quick: bool) -> tuple[dict, dict]:
+    """Fig 3 (foundation) or Fig 4 (podium): the ratios of both buildings (ρ = ∞, 0) of
+    the 10-story setup on the figure grid, drawn; returns (ratios by kind, figure entry)."""
+    data = {k: _study(k, base, shape, eta=ETA if base == "podium" else None) for k in KINDS}
+    path = out_dir / f"fig{fig_no}_{base}_frequency_ratios.png"
+    ratio_figure(base, data, path, fig_no, pdf=not quick)
+    lo, hi = AR_RANGE[base]
+    return data, {"path": path, "caption": (
+        f"Fig {fig_no} — ω₁*/ω₁ (top) and ω₂*/ω₂ (bottom) of {STORIES}-story shear (left) and flexural "
+        f"(right) buildings on a rocking {base}, over T₁ = {PERIOD_RANGE[0]:g}–{PERIOD_RANGE[1]:g} s and "
+        f"{AR_LABEL[base]} = {lo:g}–{hi:g}; white dashed: p/ω₁; pink dotted: where the shear and "
+        f"flexural buildings' ratios are equal.")}
+
+
+# ---- the variants of the text: ranges -----------------------------------------------------
+
+def _variant_ranges(main: dict, vshape) -> dict:
+    """Min–max of ω₁*/ω₁, ω₂*/ω₂ and p/ω₁ of every variant (:data:`VARIANTS`) and building,
+    by base and variant id; the 10-story setup's from the figures' grid (``main``), the
+    others on the variants' grid ``vshape``."""
     ranges: dict = {}
-    rows = ["| base | variant | building | ω₁*/ω₁ | ω₂*/ω₂ | p/ω₁ |", "|---|---|---|---|---|---|"]
     for base in BASES:
         ranges[base] = {}
         for vid, label, kw in VARIANTS[base]:
@@ -264,18 +297,32 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
                     if base == "podium":
                         args.setdefault("eta", None if "stories" in kw else ETA)
                     d = _study(kind, base, vshape, **args)
-                rg = _ranges(d)
-                ranges[base][vid][kind] = rg
+                ranges[base][vid][kind] = _ranges(d)
+    return ranges
+
+
+def _ranges_table(ranges: dict) -> dict:
+    """The table of the variants' ranges."""
+    rows = ["| base | variant | building | ω₁*/ω₁ | ω₂*/ω₂ | p/ω₁ |", "|---|---|---|---|---|---|"]
+    for base in BASES:
+        for vid, label, _ in VARIANTS[base]:
+            for kind in KINDS:
+                rg = ranges[base][vid][kind]
                 rows.append(f"| {base} | {label} | {kind} | {_fmt(rg['omega1_ratio'])} | "
                             f"{_fmt(rg['omega2_ratio'])} | {_fmt(rg['p_over_omega1'], 3)} |")
-    results["ranges"] = ranges
-    tables.append({"title": "§3: ranges (min–max over the grid) of the frequency ratios and of p/ω₁, "
-                            "Figs 3–4 and the variants of the text",
-                   "markdown": "\n".join(rows)})
-    if progress:
-        progress(advance=1)
+    return {"title": "§3: ranges (min–max over the grid) of the frequency ratios and of p/ω₁, "
+                     "Figs 3–4 and the variants of the text",
+            "markdown": "\n".join(rows)}
 
-    # ---- the paper's statements beside ours -----------------------------------------
+
+# ---- the paper's statements beside ours ---------------------------------------------------
+
+_AR_LABEL_SHORT = "h*₁/B"
+
+
+def _comparison(main: dict) -> dict:
+    """By base: where the shear building's ratios exceed the flexural one's (modes 1, 2,
+    :func:`_crossing`) and how much each ratio changes over the grid (:func:`_spread`)."""
     checks = {}
     for base in BASES:
         checks[base] = {
@@ -284,114 +331,162 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
             "spread": {k: {"mode1": _spread(main[base][k], 0), "mode2": _spread(main[base][k], 1)}
                        for k in KINDS},
         }
-    results["comparison"] = checks
-    rf_ = ranges["foundation"]["N10"]
-    rp_ = ranges["podium"]["N10"]
+    return checks
 
-    AR_LABEL_SHORT = "h*₁/B"
 
-    def _cross_text(c):
-        if c["shear_higher_everywhere"]:
-            return "shear higher everywhere"
-        if c["flexural_higher_everywhere"]:
-            return "flexural higher everywhere"
-        x = c["crossing_aspect_ratio"]
-        return (f"shear higher below {AR_LABEL_SHORT} ≈ {_fmt(x, 1)} (depending on T₁), "
-                f"flexural higher above; "
-                f"shear higher on {c['fraction_of_grid_shear_higher']:.0%} of the grid")
+def _cross_text(c) -> str:
+    """Which building's ratio is the higher, in words (aspect ratio written h*₁/B)."""
+    if c["shear_higher_everywhere"]:
+        return "shear higher everywhere"
+    if c["flexural_higher_everywhere"]:
+        return "flexural higher everywhere"
+    x = c["crossing_aspect_ratio"]
+    return (f"shear higher below {_AR_LABEL_SHORT} ≈ {_fmt(x, 1)} (depending on T₁), "
+            f"flexural higher above; "
+            f"shear higher on {c['fraction_of_grid_shear_higher']:.0%} of the grid")
 
-    cf1, cf2 = checks["foundation"]["mode1"], checks["foundation"]["mode2"]
-    sp_f = checks["foundation"]["spread"]
+
+def _claim(key, base, statement, paper, ours, agrees) -> dict:
+    """One row of the statements table: the paper's statement and value, ours, agreement."""
+    return {"key": key, "base": base, "paper": statement, "paper_value": paper, "ours": ours,
+            "agrees": agrees}
+
+
+def _foundation_range_claims(rf_: dict) -> list[dict]:
+    """Fig 3's maxima of ω₁*/ω₁, ω₂*/ω₂ and its span of p/ω₁ beside the paper's
+    (``rf_``: the ranges of the 10-story foundation setup)."""
     claims = []
-
-    def claim(key, base, statement, paper, ours, agrees):
-        claims.append({"key": key, "base": base, "paper": statement, "paper_value": paper, "ours": ours,
-                       "agrees": agrees})
-
     v = rf_["flexural"]["omega1_ratio"][1]
-    claim("fdn_omega1_flexural_max", "foundation", "ω₁* up to about 4× ω₁ (flexural)", "≈ 4", f"max {v:.2f}",
-          "yes" if 3.5 <= v <= 4.6 else "no")
+    claims.append(_claim("fdn_omega1_flexural_max", "foundation", "ω₁* up to about 4× ω₁ (flexural)", "≈ 4",
+                         f"max {v:.2f}", "yes" if 3.5 <= v <= 4.6 else "no"))
     v = rf_["shear"]["omega2_ratio"][1]
-    claim("fdn_omega2_shear_max", "foundation", "ω₂* can be 60 % above ω₂ (shear)", "1.6", f"max {v:.2f}",
-          "yes" if 1.5 <= v <= 1.7 else "no")
+    claims.append(_claim("fdn_omega2_shear_max", "foundation", "ω₂* can be 60 % above ω₂ (shear)", "1.6",
+                         f"max {v:.2f}", "yes" if 1.5 <= v <= 1.7 else "no"))
     v = rf_["flexural"]["omega2_ratio"][1]
-    claim("fdn_omega2_flexural_max", "foundation", "ω₂* more than doubled (flexural)", "> 2", f"max {v:.2f}",
-          "yes" if v > 2.0 else "no")
+    claims.append(_claim("fdn_omega2_flexural_max", "foundation", "ω₂* more than doubled (flexural)", "> 2",
+                         f"max {v:.2f}", "yes" if v > 2.0 else "no"))
     v = rf_["shear"]["p_over_omega1"] + rf_["flexural"]["p_over_omega1"]
     v = [min(v), max(v)]
-    claim("fdn_p_over_omega1", "foundation", "p/ω₁ spans 0.05–0.4", "0.05–0.4", _fmt(v, 3),
-          "yes" if abs(v[0] - 0.05) < 0.015 and abs(v[1] - 0.4) < 0.05 else "no")
-    claim("fdn_flexural_higher", "foundation", "ratios much higher for the flexural building (both modes)",
-          "flexural > shear", f"ω₁*: {_cross_text(cf1)}; ω₂*: {_cross_text(cf2)}",
-          "yes" if cf1["flexural_higher_everywhere"] and cf2["flexural_higher_everywhere"]
-          else "partly (not at small aspect ratios)")
+    claims.append(_claim("fdn_p_over_omega1", "foundation", "p/ω₁ spans 0.05–0.4", "0.05–0.4", _fmt(v, 3),
+                         "yes" if abs(v[0] - 0.05) < 0.015 and abs(v[1] - 0.4) < 0.05 else "no"))
+    return claims
+
+
+def _foundation_shape_claims(check: dict) -> list[dict]:
+    """Fig 3's shape beside the paper's words: which building's ratios are higher, their
+    insensitivity to T₁ and their plateau at large h*₁/B (``check``: the foundation's
+    :func:`_comparison`)."""
+    claims = []
+    cf1, cf2 = check["mode1"], check["mode2"]
+    sp_f = check["spread"]
+    claims.append(_claim(
+        "fdn_flexural_higher", "foundation", "ratios much higher for the flexural building (both modes)",
+        "flexural > shear", f"ω₁*: {_cross_text(cf1)}; ω₂*: {_cross_text(cf2)}",
+        "yes" if cf1["flexural_higher_everywhere"] and cf2["flexural_higher_everywhere"]
+        else "partly (not at small aspect ratios)"))
     vT = max(sp_f[k][m]["max_relative_change_along_period"] for k in KINDS for m in ("mode1", "mode2"))
-    claim("fdn_period_insensitive", "foundation", "ratios almost identical for typical p/ω₁ (i.e. over T₁)",
-          "nearly independent of T₁", f"≤ {vT:.0%} change over T₁ = 0.4–4 s at any h*₁/B",
-          "yes" if vT < 0.1 else "no")
+    claims.append(_claim(
+        "fdn_period_insensitive", "foundation", "ratios almost identical for typical p/ω₁ (i.e. over T₁)",
+        "nearly independent of T₁", f"≤ {vT:.0%} change over T₁ = 0.4–4 s at any h*₁/B",
+        "yes" if vT < 0.1 else "no"))
     plateau = {k: {m: sp_f[k][m]["relative_change_last_quarter_of_aspect_ratio"] for m in ("mode1", "mode2")}
                for k in KINDS}
     q_from = sp_f["shear"]["mode1"]["last_quarter_from"]
     worst = max(v for k in KINDS for v in plateau[k].values())
-    claim("fdn_plateau", "foundation", "ratios reach a plateau for very slender buildings", "plateau",
-          f"change from h*₁/B = {q_from:.1f} to 20: shear {plateau['shear']['mode1']:.1%} / "
-          f"{plateau['shear']['mode2']:.1%}, flexural {plateau['flexural']['mode1']:.1%} / "
-          f"{plateau['flexural']['mode2']:.1%} (ω₁* / ω₂*)",
-          "yes" if worst < 0.03
-          else "shear yes; flexural still rising" if max(plateau["shear"].values()) < 0.03
-          else "no")
+    claims.append(_claim(
+        "fdn_plateau", "foundation", "ratios reach a plateau for very slender buildings", "plateau",
+        f"change from h*₁/B = {q_from:.1f} to 20: shear {plateau['shear']['mode1']:.1%} / "
+        f"{plateau['shear']['mode2']:.1%}, flexural {plateau['flexural']['mode1']:.1%} / "
+        f"{plateau['flexural']['mode2']:.1%} (ω₁* / ω₂*)",
+        "yes" if worst < 0.03
+        else "shear yes; flexural still rising" if max(plateau["shear"].values()) < 0.03
+        else "no"))
+    return claims
+
+
+def _podium_claims(rp_: dict, check: dict) -> list[dict]:
+    """Fig 4 beside the paper: the spans of ω₁*/ω₁, ω₂*/ω₂ and p/ω₁, whether T₁ (p/ω₁)
+    matters more than H/B, and which building's ratios are higher (``rp_``: the ranges of
+    the 10-story podium setup; ``check``: the podium's :func:`_comparison`)."""
+    claims = []
     v1 = rp_["shear"]["omega1_ratio"] + rp_["flexural"]["omega1_ratio"]
     v1 = [min(v1), max(v1)]
-    claim("pod_omega1", "podium", "ω₁* is 10 %–60 % above ω₁", "1.1–1.6",
-          f"{_fmt(v1)} (shear {_fmt(rp_['shear']['omega1_ratio'])}, flexural "
-          f"{_fmt(rp_['flexural']['omega1_ratio'])})",
-          "yes" if v1[0] >= 1.05 and v1[1] <= 1.7 else "partly (shear building up to "
-          f"{rp_['shear']['omega1_ratio'][1]:.2f})")
+    claims.append(_claim("pod_omega1", "podium", "ω₁* is 10 %–60 % above ω₁", "1.1–1.6",
+                         f"{_fmt(v1)} (shear {_fmt(rp_['shear']['omega1_ratio'])}, flexural "
+                         f"{_fmt(rp_['flexural']['omega1_ratio'])})",
+                         "yes" if v1[0] >= 1.05 and v1[1] <= 1.7 else "partly (shear building up to "
+                         f"{rp_['shear']['omega1_ratio'][1]:.2f})"))
     v2 = rp_["shear"]["omega2_ratio"] + rp_["flexural"]["omega2_ratio"]
     v2 = [min(v2), max(v2)]
-    claim("pod_omega2", "podium", "ω₂* is about 10 %–30 % above ω₂", "1.1–1.3", _fmt(v2),
-          "yes" if v2[0] >= 1.05 and v2[1] <= 1.35 else "no")
+    claims.append(_claim("pod_omega2", "podium", "ω₂* is about 10 %–30 % above ω₂", "1.1–1.3", _fmt(v2),
+                         "yes" if v2[0] >= 1.05 and v2[1] <= 1.35 else "no"))
     vp = rp_["shear"]["p_over_omega1"] + rp_["flexural"]["p_over_omega1"]
     vp = [min(vp), max(vp)]
-    claim("pod_p_over_omega1", "podium", "p/ω₁ spans 0.12–1.2", "0.12–1.2", _fmt(vp, 3),
-          "yes" if abs(vp[0] - 0.12) < 0.02 and abs(vp[1] - 1.2) < 0.1 else "no")
-    sp_p = checks["podium"]["spread"]
+    claims.append(_claim("pod_p_over_omega1", "podium", "p/ω₁ spans 0.12–1.2", "0.12–1.2", _fmt(vp, 3),
+                         "yes" if abs(vp[0] - 0.12) < 0.02 and abs(vp[1] - 1.2) < 0.1 else "no"))
+    sp_p = check["spread"]
     aT = np.mean([sp_p[k]["mode1"]["mean_relative_change_along_period"] for k in KINDS])
     aA = np.mean([sp_p[k]["mode1"]["mean_relative_change_along_aspect_ratio"] for k in KINDS])
-    claim("pod_p_dominates", "podium", "p/ω₁ matters more than H/B for ω₁*/ω₁", "T₁ (p/ω₁) dominant",
-          f"mean change of ω₁*/ω₁ over T₁: {aT:.0%}; over H/B: {aA:.0%}", "yes" if aT > aA else "no")
-    cp1, cp2 = checks["podium"]["mode1"], checks["podium"]["mode2"]
-    claim("pod_flexural_higher", "podium", "the foundation's conclusions hold (flexural ratios higher)",
-          "flexural > shear", f"ω₁*: {_cross_text(cp1).replace(AR_LABEL_SHORT, 'H/B')}; "
-                              f"ω₂*: {_cross_text(cp2).replace(AR_LABEL_SHORT, 'H/B')}",
-          "yes" if cp1["flexural_higher_everywhere"] and cp2["flexural_higher_everywhere"]
-          else "ω₂* yes; ω₁* no" if cp2["flexural_higher_everywhere"] else "no")
-    # variants: do the podium's ω₂* stay near +10–30 %, the foundation's maxima hold?
+    claims.append(_claim("pod_p_dominates", "podium", "p/ω₁ matters more than H/B for ω₁*/ω₁",
+                         "T₁ (p/ω₁) dominant",
+                         f"mean change of ω₁*/ω₁ over T₁: {aT:.0%}; over H/B: {aA:.0%}",
+                         "yes" if aT > aA else "no"))
+    cp1, cp2 = check["mode1"], check["mode2"]
+    claims.append(_claim(
+        "pod_flexural_higher", "podium", "the foundation's conclusions hold (flexural ratios higher)",
+        "flexural > shear", f"ω₁*: {_cross_text(cp1).replace(_AR_LABEL_SHORT, 'H/B')}; "
+                            f"ω₂*: {_cross_text(cp2).replace(_AR_LABEL_SHORT, 'H/B')}",
+        "yes" if cp1["flexural_higher_everywhere"] and cp2["flexural_higher_everywhere"]
+        else "ω₂* yes; ω₁* no" if cp2["flexural_higher_everywhere"] else "no"))
+    return claims
+
+
+def _variant_claims(ranges: dict) -> list[dict]:
+    """The variants of the text beside the paper's "same conclusions": the podium's ω₂*
+    over all its variants, the foundation's maxima at 5, 10 and 15 stories."""
+    claims = []
     pv = [ranges["podium"][vid][k]["omega2_ratio"] for vid, _, _ in VARIANTS["podium"] for k in KINDS]
     pv = [min(x[0] for x in pv), max(x[1] for x in pv)]
-    claim("pod_variants_omega2", "podium", "same conclusions for γ = 1, 20, η = 5, 20, 5 and 15 stories",
-          "ω₂* +10–30 %", f"ω₂*/ω₂ over all variants {_fmt(pv)}",
-          "yes" if pv[0] >= 1.03 and pv[1] <= 1.4 else "partly")
+    claims.append(_claim("pod_variants_omega2", "podium",
+                         "same conclusions for γ = 1, 20, η = 5, 20, 5 and 15 stories",
+                         "ω₂* +10–30 %", f"ω₂*/ω₂ over all variants {_fmt(pv)}",
+                         "yes" if pv[0] >= 1.03 and pv[1] <= 1.4 else "partly"))
     fv = {vid: (ranges["foundation"][vid]["flexural"]["omega1_ratio"][1],
                 ranges["foundation"][vid]["shear"]["omega2_ratio"][1])
           for vid, _, _ in VARIANTS["foundation"]}
-    claim("fdn_variants", "foundation", "same conclusions for 5 and 15 stories", "as for 10 stories",
-          "; ".join(f"{vid[1:]} stories: max ω₁*/ω₁ flexural {a:.2f}, max ω₂*/ω₂ shear {b:.2f}"
-                    for vid, (a, b) in fv.items()),
-          "see values")
-    results["claims"] = claims
+    claims.append(_claim("fdn_variants", "foundation", "same conclusions for 5 and 15 stories",
+                         "as for 10 stories",
+                         "; ".join(f"{vid[1:]} stories: max ω₁*/ω₁ flexural {a:.2f}, max ω₂*/ω₂ shear {b:.2f}"
+                                   for vid, (a, b) in fv.items()),
+                         "see values"))
+    return claims
+
+
+def _claims_table(claims: list[dict]) -> dict:
+    """The table of the paper's statements beside ours."""
     rows = ["| base | the paper says | paper | ours | agrees? |", "|---|---|---|---|---|"]
     for c in claims:
         rows.append(f"| {c['base']} | {c['paper']} | {c['paper_value']} | {c['ours']} | {c['agrees']} |")
-    tables.append({"title": "§3: the paper's statements beside our computation", "markdown": "\n".join(rows)})
+    return {"title": "§3: the paper's statements beside our computation", "markdown": "\n".join(rows)}
 
-    notes.append(
-        "Frequencies come from the undamped rocking-phase matrices (DESIGN.md §1 note 7), solved by the "
-        "secular equation (Eq 28 / Eq 30); each uplifted ω*_n lies between ω_n and ω_(n+1), "
-        "so ω₁*/ω₁ < ω₂/ω₁ "
-        "(≈ 2.98 for a 10-story shear building, ≈ 6.3 for a flexural one): the shear building's ω₁*/ω₁ is "
-        "capped lower, which is why it saturates near 2.8.")
-    notes.append(
+
+# ---- notes ------------------------------------------------------------------------------
+
+_FREQUENCY_NOTE = (
+    "Frequencies come from the undamped rocking-phase matrices (DESIGN.md §1 note 7), solved by the "
+    "secular equation (Eq 28 / Eq 30); each uplifted ω*_n lies between ω_n and ω_(n+1), "
+    "so ω₁*/ω₁ < ω₂/ω₁ "
+    "(≈ 2.98 for a 10-story shear building, ≈ 6.3 for a flexural one): the shear building's ω₁*/ω₁ is "
+    "capped lower, which is why it saturates near 2.8.")
+"""Where the frequencies come from, and why the shear building's ω₁*/ω₁ saturates."""
+
+
+def _differences_note(checks: dict, ranges: dict) -> str:
+    """Where we differ from the paper: the foundation's crossings of the shear and
+    flexural ratios, the podium's shear ω₁*/ω₁."""
+    cf1, cf2 = checks["foundation"]["mode1"], checks["foundation"]["mode2"]
+    rp_ = ranges["podium"]["N10"]
+    return (
         f"Where we differ from the paper. On the foundation the flexural building's ratios are not higher "
         f"everywhere: ω₁*/ω₁ of the shear building is the larger for h*₁/B below "
         f"{_fmt(cf1['crossing_aspect_ratio'], 1) if cf1['crossing_aspect_ratio'] else '—'} and ω₂*/ω₂ for "
@@ -400,4 +495,3 @@ def run(out_dir: Path, *, quick: bool, records: dict | None = None, progress=Non
         f"{rp_['shear']['omega1_ratio'][1]:.2f} (the paper's +10–60 % fits the flexural building, "
         f"{_fmt(rp_['flexural']['omega1_ratio'])}) and is above the flexural one's everywhere; only ω₂* "
         f"follows the foundation's ordering there.")
-    return {"results": results, "figures": figures, "tables": tables, "notes": notes}
