@@ -386,11 +386,53 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
     figures, tables, notes = [], [], []
     results: dict = {"presets": dict(PRESETS)}
 
-    # ---- setups -------------------------------------------------------------------------
     setup = {base: _setup(systems[base]) for base in BASES}
     for base in BASES:
         setup[base]["paper"] = PAPER_SETUP[base]
     results["setup"] = setup
+    tables.append(_setup_table(setup))
+
+    analyses: dict = {}
+    numbers: dict = {}
+    for key, _ in RECORDS:
+        analyses[key] = {base: _analyse(systems[base], records[key], energy=not quick) for base in BASES}
+        numbers[key] = {base: _numbers(analyses[key][base]) for base in BASES}
+        if progress:
+            progress(advance=1)
+    results["records"] = _records_summary(records)
+    results["response"] = {key: {base: {k: v for k, v in numbers[key][base].items() if k != "yim_chopra"}
+                                 for base in BASES} for key, _ in RECORDS}
+    results["yim_chopra"] = {key: {base: numbers[key][base]["yim_chopra"] for base in BASES}
+                             for key, _ in RECORDS}
+
+    for (key, label), fig_no in zip(RECORDS, (5, 6)):
+        figures.append(_modal_response_figure(analyses[key], records[key].name or label, fig_no, out_dir,
+                                              key=key, quick=quick))
+    nr = records["northridge"].name or "Northridge"
+    for base, fig_no in (("podium", 7), ("foundation", 8)):
+        figures.append(_base_shear_sums_figure(analyses["northridge"][base], base, nr, fig_no, out_dir,
+                                               quick=quick))
+    if progress:
+        progress(advance=1)
+
+    tables.append(_response_table(numbers, records))
+    tables.append(_base_shear_table(numbers, records))
+    tables.append(_yim_chopra_table(numbers, records))
+
+    notes.append(_MODELS_NOTE)
+    notes.append(_yim_chopra_note(results["yim_chopra"], records))
+    notes.append(_critical_base_shear_note(results["response"]["northridge"], nr))
+    notes.append(_RECORDS_NOTE)
+    notes.append(_higher_modes_note(setup["foundation"], setup["podium"]))
+    notes.append(_modal_coordinates_note(results["response"], records))
+    results["figures"] = [str(fg["path"].name) for fg in figures]
+    return {"results": results, "figures": figures, "tables": tables, "notes": notes}
+
+
+# ---- the setups -------------------------------------------------------------------------
+
+def _setup_table(setup: dict) -> dict:
+    """The two setups' numbers (:func:`_setup`) beside the paper's (:data:`PAPER_SETUP`)."""
     f, p = setup["foundation"], setup["podium"]
     rows = ["| system | quantity | ours | paper |", "|---|---|---|---|",
             f"| foundation | p² = −L₀ʳ g/I_θ [s⁻²] | {f['p2_per_s2']:.3f} | "
@@ -420,50 +462,51 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
                     f"uplifted mode 1 (modes 1, 2, 3) | {d['uplifted_omega_rad_s'][0]:.2f}, "
                     f"{d['uplifted_omega_rad_s'][1]:.2f}; {d['uplifted_omega1_2dof_rad_s']:.2f}; "
                     f"{sh[0]:+.2f}, {sh[1]:+.2f}, {sh[2]:+.2f} | — |")
-    tables.append({"title": "§4: the two setups (presets section4-foundation, section4-podium)",
-                   "markdown": "\n".join(rows)})
+    return {"title": "§4: the two setups (presets section4-foundation, section4-podium)",
+            "markdown": "\n".join(rows)}
 
-    # ---- runs -------------------------------------------------------------------------
-    analyses: dict = {}
-    numbers: dict = {}
-    for key, _ in RECORDS:
-        rec = records[key]
-        analyses[key] = {base: _analyse(systems[base], rec, energy=not quick) for base in BASES}
-        numbers[key] = {base: _numbers(analyses[key][base]) for base in BASES}
-        if progress:
-            progress(advance=1)
-    results["records"] = {key: {"name": records[key].name or label, "event": records[key].event,
-                                "station": records[key].station, "pga_g": records[key].pga / G,
-                                "dt_s": records[key].dt, "npts": records[key].npts} for key, label in RECORDS}
-    results["response"] = {key: {base: {k: v for k, v in numbers[key][base].items() if k != "yim_chopra"}
-                                 for base in BASES} for key, _ in RECORDS}
-    results["yim_chopra"] = {key: {base: numbers[key][base]["yim_chopra"] for base in BASES}
-                             for key, _ in RECORDS}
 
-    # ---- figures 5, 6 -------------------------------------------------------------------
-    for (key, label), fig_no in zip(RECORDS, (5, 6)):
-        path = out_dir / f"fig{fig_no}_{key}_modal_response.png"
-        rname = records[key].name or label
-        response_figure(analyses[key], rname, fig_no, path, pdf=not quick)
-        figures.append({"path": path, "caption": (
-            f"Fig {fig_no} — {rname}: 10-story shear building (T₁ = 1 s) on a rocking foundation (left, "
-            f"h*₁/B = 5) and podium (right, H/B = 5). Top: rocking angle θ of the full model and of the 2DOF "
-            f"surrogate. Middle and bottom: modal coordinates q₁, q₂ of the full model beside the fixed-base "
-            f"SDOF responses to Γ_n ü_g (frequency ω_n, ζ = 5 %); shaded where the full model rocks.")})
-    # ---- figures 7, 8 -------------------------------------------------------------------
-    nr = records["northridge"].name or "Northridge"
-    for base, fig_no in (("podium", 7), ("foundation", 8)):
-        path = out_dir / f"fig{fig_no}_{base}_base_shear_modal_sums.png"
-        base_shear_figure(analyses["northridge"][base], base, nr, fig_no, path, pdf=not quick)
-        crit = "V_c = M_θ g B/(2H)" if base == "podium" else "V*_c,1 = m_t g B/h*₁"
-        figures.append({"path": path, "caption": (
-            f"Fig {fig_no} — {nr}, rocking {base}: total base shear of the full model and the running sums "
-            f"V_b,1, V_b,1+V_b,2, V_b,1+V_b,2+V_b,3 of its modal base shears, with ±{crit}; bottom: zoom "
-            f"around the peak.")})
-    if progress:
-        progress(advance=1)
+def _records_summary(records: dict) -> dict:
+    """Name, event, station, PGA [g], step and length of each of the two records."""
+    return {key: {"name": records[key].name or label, "event": records[key].event,
+                  "station": records[key].station, "pga_g": records[key].pga / G,
+                  "dt_s": records[key].dt, "npts": records[key].npts} for key, label in RECORDS}
 
-    # ---- tables ---------------------------------------------------------------------------
+
+# ---- Figs 5–8 ---------------------------------------------------------------------------
+
+def _modal_response_figure(analyses: dict, record_label: str, fig_no: int, out_dir: Path, *, key: str,
+                           quick: bool) -> dict:
+    """Fig 5 (El Centro) or Fig 6 (Northridge): θ and the modal coordinates q₁, q₂ of both
+    systems under one record (:func:`response_figure`); returns the figure entry."""
+    path = out_dir / f"fig{fig_no}_{key}_modal_response.png"
+    response_figure(analyses, record_label, fig_no, path, pdf=not quick)
+    return {"path": path, "caption": (
+        f"Fig {fig_no} — {record_label}: 10-story shear building (T₁ = 1 s) on a rocking foundation (left, "
+        f"h*₁/B = 5) and podium (right, H/B = 5). Top: rocking angle θ of the full model and of the 2DOF "
+        f"surrogate. Middle and bottom: modal coordinates q₁, q₂ of the full model beside the fixed-base "
+        f"SDOF responses to Γ_n ü_g (frequency ω_n, ζ = 5 %); shaded where the full model rocks.")}
+
+
+def _base_shear_sums_figure(a: dict, base: str, record_label: str, fig_no: int, out_dir: Path, *,
+                            quick: bool) -> dict:
+    """Fig 7 (podium) or Fig 8 (foundation): the total base shear and the running sums of
+    the modal base shears under Northridge (:func:`base_shear_figure`); returns the figure
+    entry."""
+    path = out_dir / f"fig{fig_no}_{base}_base_shear_modal_sums.png"
+    base_shear_figure(a, base, record_label, fig_no, path, pdf=not quick)
+    crit = "V_c = M_θ g B/(2H)" if base == "podium" else "V*_c,1 = m_t g B/h*₁"
+    return {"path": path, "caption": (
+        f"Fig {fig_no} — {record_label}, rocking {base}: total base shear of the full model and the running "
+        f"sums V_b,1, V_b,1+V_b,2, V_b,1+V_b,2+V_b,3 of its modal base shears, with ±{crit}; bottom: zoom "
+        f"around the peak.")}
+
+
+# ---- tables -----------------------------------------------------------------------------
+
+def _response_table(numbers: dict, records: dict) -> dict:
+    """Figs 5, 6 in numbers: rocking angle (full vs 2DOF) and modal coordinates (full vs
+    fixed-base SDOF) by record and system."""
     rows = ["| record | system | θ_max full [mrad] | θ_max 2DOF [mrad] (error) | uplifts / impacts (full) | "
             "time rocking | peak q₁ full / SDOF [mm] | q₁ NRMSE vs SDOF | peak q₂ full / SDOF [mm] | "
             "q₂ NRMSE vs SDOF | overturned full / 2DOF |",
@@ -480,11 +523,15 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
                 f"{n['q2_max_full_m'] * 1e3:.2f} / {n['q2_max_sdof_m'] * 1e3:.2f} | "
                 f"{n['q2_nrmse_full_vs_sdof']:.2f} | "
                 f"{'yes' if n['overturned_full'] else 'no'} / {'yes' if n['overturned_2dof'] else 'no'} |")
-    tables.append({"title": "§4 (Figs 5, 6): rocking angle and modal coordinates — full model vs 2DOF "
-                            "surrogate and fixed-base SDOF (q_n with φ_n = 1 at the roof; NRMSE = RMS "
-                            "difference / RMS of the SDOF)",
-                   "markdown": "\n".join(rows)})
+    return {"title": "§4 (Figs 5, 6): rocking angle and modal coordinates — full model vs 2DOF "
+                     "surrogate and fixed-base SDOF (q_n with φ_n = 1 at the roof; NRMSE = RMS "
+                     "difference / RMS of the SDOF)",
+            "markdown": "\n".join(rows)}
 
+
+def _base_shear_table(numbers: dict, records: dict) -> dict:
+    """Figs 7, 8 in numbers: peaks of the running sums of the modal base shears against the
+    critical base shear, by record and system."""
     rows = ["| record | system | critical V_c [MN] | peak V_b,1 [MN] | peak V_b,1+2 [MN] | "
             "peak V_b,1+2+3 [MN] | peak V_b,total [MN] | V_b,total / V_c | time with abs(V_b) > V_c |",
             "|---|---|---|---|---|---|---|---|---|"]
@@ -496,11 +543,15 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
                 f"{n['base_shear_sum1_max_N'] * _MN:.2f} | {n['base_shear_sum2_max_N'] * _MN:.2f} | "
                 f"{n['base_shear_sum3_max_N'] * _MN:.2f} | {n['base_shear_max_full_N'] * _MN:.2f} | "
                 f"{n['base_shear_max_over_critical']:.2f} | {n['time_fraction_above_critical']:.1%} |")
-    tables.append({"title": "§4 (Figs 7, 8): peaks of the running sums of the full model's modal base shears "
-                            "against the critical base shear (podium V_c = M_θ g B/(2H); foundation "
-                            "V*_c,1 = m_t g B/h*₁)",
-                   "markdown": "\n".join(rows)})
+    return {"title": "§4 (Figs 7, 8): peaks of the running sums of the full model's modal base shears "
+                     "against the critical base shear (podium V_c = M_θ g B/(2H); foundation "
+                     "V*_c,1 = m_t g B/h*₁)",
+            "markdown": "\n".join(rows)}
 
+
+def _yim_chopra_table(numbers: dict, records: dict) -> dict:
+    """The Yim–Chopra estimates of the peak base shear against the full model's, by record
+    and system."""
     rows = ["| record | system | full model [MN] | 2DOF [MN] | SRSS 2DOF + SDOF₂ [MN] | "
             "SRSS 2DOF + SDOF₂…₁₀ [MN] | time-history sum 2DOF + SDOF₂…₁₀ [MN] | "
             "fixed base (no uplift) [MN] |",
@@ -516,29 +567,48 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
                 f"{y['srss_modes2toN_N'] * _MN:.2f} ({_pct(y['srss_modes2toN_error'])}) | "
                 f"{y['time_history_sum_N'] * _MN:.2f} ({_pct(y['time_history_sum_error'])}) | "
                 f"{y['fixed_base_N'] * _MN:.2f} |")
-    tables.append({"title": "§4: the Yim–Chopra estimate of the peak base shear (error against the full "
-                            "model); SDOF_n = max|ω_n² m*_n D_n| of the fixed-base mode n",
-                   "markdown": "\n".join(rows)})
+    return {"title": "§4: the Yim–Chopra estimate of the peak base shear (error against the full "
+                     "model); SDOF_n = max|ω_n² m*_n D_n| of the fixed-base mode n",
+            "markdown": "\n".join(rows)}
 
-    # ---- notes ----------------------------------------------------------------------------
-    notes.append(
-        "The full model keeps all 10 modes (Eq 3 / Eq 20 exactly), the 2DOF surrogate mode 1 only "
-        "(Eq 12 / Eq 23); both run on the one exact event-driven integrator. The SDOF responses are exact "
-        "for ü_g linear between samples (first-order hold). q_n is plotted with φ_n scaled to 1 at the roof, "
-        "i.e. as mode n's share of the roof displacement.")
-    yc = results["yim_chopra"]
+
+# ---- notes ------------------------------------------------------------------------------
+
+_MODELS_NOTE = (
+    "The full model keeps all 10 modes (Eq 3 / Eq 20 exactly), the 2DOF surrogate mode 1 only "
+    "(Eq 12 / Eq 23); both run on the one exact event-driven integrator. The SDOF responses are exact "
+    "for ü_g linear between samples (first-order hold). q_n is plotted with φ_n scaled to 1 at the roof, "
+    "i.e. as mode n's share of the roof displacement.")
+"""The models compared, and how q_n is drawn."""
+
+_RECORDS_NOTE = (
+    "Our El Centro and Northridge are the FEMA P695 near-field fault-normal components "
+    "(Imperial Valley-06 / El Centro Array #6 and Northridge-01 / Sylmar – Olive View); the paper does "
+    "not say which it used, so its time histories cannot be matched trace by trace.")
+"""Which El Centro and Northridge these are."""
+
+
+def _yim_chopra_note(yc: dict, records: dict) -> str:
+    """On the foundation: is the SRSS closer to the full model's peak than the 2DOF alone
+    (``yc``: the Yim–Chopra numbers by record and system)?"""
     better = [k for k, _ in RECORDS if yc[k]["foundation"]["srss_closer_than_2dof"]]
-    notes.append(
+    return (
         "Yim–Chopra on the foundation: the SRSS of the 2DOF peak with the higher-mode SDOF peaks is closer "
         "to the full model's peak base shear than the 2DOF alone for "
         + (", ".join(records[k].name or k for k in better) if better else "neither record")
         + "; errors of the 2DOF / SRSS: "
         + "; ".join(f"{records[k].name or lab} {_pct(yc[k]['foundation']['two_dof_error'])} / "
                     f"{_pct(yc[k]['foundation']['srss_modes2toN_error'])}" for k, lab in RECORDS) + ".")
-    pod = results["response"]["northridge"]["podium"]
-    fdn = results["response"]["northridge"]["foundation"]
+
+
+def _critical_base_shear_note(response: dict, nr: str) -> str:
+    """Figs 7, 8 against the paper: how far the total base shear exceeds the critical base
+    shear under Northridge, and why (``response``: the numbers of both systems under
+    Northridge; ``nr``: its name)."""
+    pod = response["podium"]
+    fdn = response["foundation"]
     ev = fdn["last_event_before_peak"]
-    notes.append(
+    return (
         f"Critical base shear under {nr}. Podium: the paper says the total base shear is bounded by V_c; "
         f"ours sits on ±V_c while the columns rock but peaks at "
         f"{pod['base_shear_max_over_critical']:.2f} V_c "
@@ -562,11 +632,13 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
         f"{fdn['base_shear_max_full_N'] * _MN:.2f} MN): "
         "the higher modes are not capped by the uplift, which is why the foundation needs the Yim–Chopra "
         "correction and the podium does not.")
-    notes.append(
-        "Our El Centro and Northridge are the FEMA P695 near-field fault-normal components "
-        "(Imperial Valley-06 / El Centro Array #6 and Northridge-01 / Sylmar – Olive View); the paper does "
-        "not say which it used, so its time histories cannot be matched trace by trace.")
-    notes.append(
+
+
+def _higher_modes_note(f: dict, p: dict) -> str:
+    """Why the foundation's higher modes matter while it rocks and the podium's do not:
+    the first uplifted mode's frequency and its modal base-shear shares (``f``, ``p``: the
+    foundation's and the podium's setup)."""
+    return (
         f"Why the foundation's higher modes matter while it rocks: its first uplifted mode has ω₁* = "
         f"{f['uplifted_omega_rad_s'][0]:.1f} rad/s (T = {2 * np.pi / f['uplifted_omega_rad_s'][0]:.2f} s), "
         f"close to the fixed-base ω₂ = {f['omega_rad_s'][1]:.1f} rad/s, and in its shape the fixed-base "
@@ -587,8 +659,13 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
         + ("with the opposite sign (it cancels part of mode 1, as the paper argues for the podium)."
            if p['uplifted_mode1_base_shear_shares'][0] * p['uplifted_mode1_base_shear_shares'][1] < 0
            else "with the same sign."))
-    q = {k: {b: results["response"][k][b] for b in BASES} for k, _ in RECORDS}
-    notes.append(
+
+
+def _modal_coordinates_note(response: dict, records: dict) -> str:
+    """Figs 5, 6 against the paper: q₁ departs from its SDOF once the system rocks, q₂ keeps
+    its amplitude but not its phase (``response``: the numbers by record and system)."""
+    q = {k: {b: response[k][b] for b in BASES} for k, _ in RECORDS}
+    return (
         "Modal coordinates (Figs 5, 6). Before the first uplift the full model's q_n equal the fixed-base "
         "SDOF responses to round-off (a check of both). Afterwards q₁ departs from its SDOF "
         "(it is held near the level that lifts the base while the system rocks; NRMSE "
@@ -600,5 +677,3 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None) -> dict:
                     f"{q[k]['foundation']['q2_max_sdof_m'] * 1e3:.1f} mm" for k, lab in RECORDS)
         + ") but, once rocking starts, not its phase: the impacts re-excite it (the paper's 'spiky' q₂), and "
           "after long rocking (Northridge) the traces differ as much as they agree (NRMSE ≈ 1).")
-    results["figures"] = [str(fg["path"].name) for fg in figures]
-    return {"results": results, "figures": figures, "tables": tables, "notes": notes}
