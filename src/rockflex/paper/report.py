@@ -146,6 +146,9 @@ def _write_report(folder: Path, sections, records, *, quick, wall, suite):
         for t in s["tables"]:
             md.append(f"**{t['title']}**")
             md.append("")
+            if t.get("text"):                  # a table's own explanation, above it
+                md.append(t["text"])
+                md.append("")
             md.append(t["markdown"])
             md.append("")
         for f in s["figures"]:

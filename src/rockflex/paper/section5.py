@@ -12,6 +12,21 @@ The coefficient of determination is taken about the 1:1 line (the surrogate as a
 predictor of the full model): ``R² = 1 − Σ(y − x)² / Σ(x − x̄)²`` over the buildings
 that overturned in neither model; overturned cases are counted and drawn, not dropped
 silently. The squared Pearson correlation is reported beside it.
+
+R² is a poor guide where rocking is marginal: a record under which the buildings barely
+uplift gives a tiny Σ(x − x̄)², and one building's θ_max of a few µrad against a full
+model's zero makes R² −44 635 (FEMA P695 NF08a, podium, ``--quick``). Beside it, per
+(building, record) run, the ratio ``θ_max,2DOF / θ_max,full`` over the runs that rock
+(``θ_max,full > THETA_FLOOR · θ_ov``, neither model overturned) and ``u_max,2DOF /
+u_max,full`` over every run that overturned in neither model: their median, 10–90 %
+band and the fraction within ±10 % (``|ratio − 1| ≤ 0.1``), per record and pooled over
+the suites, with the runs that rock in one model only counted beside them
+(:func:`peak_ratios`, :func:`ratio_summary`).
+
+The podium's ``gamma`` input is the cap over the columns, ``m_b/(N_c m_c)``; the γ that
+governs the Makris–Vassiliou frame (frequency ``p̂² = p²(1 + 2γ)/(1 + 3γ)``,
+restitution) is the whole mass the columns carry — cap and superstructure — over the
+columns, ``(m_b + ιᵀm_sι)/(N_c m_c)`` (:func:`governing_gamma`, :func:`podium_gamma`).
 """
 from __future__ import annotations
 
@@ -21,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..constants import G
 from ..io.records import Record
 from ..studies.executors import get_executor
 
@@ -34,6 +50,18 @@ DAMPING = 0.05
 PAPER_R2 = {"foundation": {"u_max": 0.95, "theta_max": 0.999}, "podium": {"u_max": 0.86, "theta_max": 0.82}}
 BASES = ("foundation", "podium")
 QUANTITIES = ("u_max", "theta_max")
+THETA_FLOOR = 1e-3
+"""A run rocks when ``θ_max > THETA_FLOOR · θ_ov`` (θ_ov of its building; 0.1–0.2 mrad
+here). Below it an uplift only grazes: the podium's full model reaches 3e-6 θ_ov under
+NF08a (the record of R² = −44 635), a 2DOF 1e-11 θ_ov under NF15a; a ratio of two such
+grazes is noise. A choice, not a measurement: rocking that shows in Figs 9–10 starts near
+1e-2 θ_ov, and the few runs between the floor and that are kept (they are marginal
+rocking, which is what the metric is for)."""
+WITHIN = 0.10
+"""A ratio is "within 10 %" when ``|ratio − 1| ≤ WITHIN``."""
+TRUST_FRACTION = 0.8
+"""The report's reading of the ratio: a reduced model passes for a quantity when at least
+this fraction of the runs counted is within ±WITHIN (a bar, chosen, not measured)."""
 
 
 def random_buildings(n: int, seed: int = SEED) -> dict[str, np.ndarray]:
@@ -144,6 +172,140 @@ def agreement(res: dict, irec: int) -> dict:
     return out
 
 
+# ---- the ratio metric ---------------------------------------------------------------
+
+def ratio_summary(ratios) -> dict:
+    """Median, 10th and 90th percentiles and the fraction within ±WITHIN of 1 of
+    ``ratios`` (reduced/full, dimensionless, any shape; NaN entries are not counted);
+    ``n`` the number counted. With none, every statistic is NaN (null in results.json)."""
+    r = np.asarray(ratios, float).ravel()
+    r = r[np.isfinite(r)]
+    if r.size == 0:
+        return {"n": 0, "median": float("nan"), "p10": float("nan"), "p90": float("nan"),
+                "within_10pct": float("nan")}
+    return {"n": int(r.size), "median": float(np.median(r)), "p10": float(np.percentile(r, 10)),
+            "p90": float(np.percentile(r, 90)),
+            # the 1e-12 keeps a ratio of exactly 1 ± WITHIN inside despite its rounding
+            "within_10pct": float(np.mean(np.abs(r - 1.0) <= WITHIN + 1e-12))}
+
+
+def peak_ratios(res: dict, irecs, theta_ov: dict) -> dict:
+    """Per base and quantity, the ratios reduced/full of the runs of records ``irecs``
+    that count (1-D, record-major) and the runs that do not, counted.
+
+    θ_max counts over the runs that rock in the full model (``θ_max,full > THETA_FLOOR ·
+    θ_ov``) and overturned in neither model; a 2DOF that does not rock there gives a ratio
+    near 0 (kept: it is a miss). u_max counts over every run that overturned in neither
+    model. Returned per base and quantity: ``ratios`` and ``counts`` {``runs``,
+    ``overturned`` (either model), and for θ_max ``rocks_neither``, ``rocks_full_only``
+    (in ``ratios``), ``rocks_reduced_only`` (not in ``ratios``: the 2DOF rocks, the full
+    model does not — an infinite ratio)}.
+
+    Parameters
+    ----------
+    res : arrays (record, base, model[full, surrogate], building) from :func:`run_study`
+    irecs : record indices to pool (a list; one index for one record)
+    theta_ov : {base: (building,) overturning angles θ_ov [rad]}
+    """
+    irecs = list(irecs)
+    out = {}
+    for ib, base in enumerate(BASES):
+        ov = (res["overturned"][irecs, ib, 0] + res["overturned"][irecs, ib, 1]) > 0
+        floor = THETA_FLOOR * np.asarray(theta_ov[base], float)[None, :]
+        th_f, th_r = res["theta_max"][irecs, ib, 0], res["theta_max"][irecs, ib, 1]
+        rocks_f, rocks_r = (th_f > floor) & ~ov, (th_r > floor) & ~ov
+        u_f, u_r = res["u_max"][irecs, ib, 0], res["u_max"][irecs, ib, 1]
+        keep_u = ~ov & (u_f > 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[base] = {
+                "theta_max": {"ratios": (th_r / th_f)[rocks_f],
+                              "counts": {"runs": int(ov.size), "overturned": int(ov.sum()),
+                                         "rocks_neither": int((~rocks_f & ~rocks_r & ~ov).sum()),
+                                         "rocks_full_only": int((rocks_f & ~rocks_r).sum()),
+                                         "rocks_reduced_only": int((rocks_r & ~rocks_f).sum())}},
+                "u_max": {"ratios": (u_r / u_f)[keep_u],
+                          "counts": {"runs": int(ov.size), "overturned": int(ov.sum())}}}
+    return out
+
+
+def ratio_metrics(res: dict, irecs, theta_ov: dict) -> dict:
+    """:func:`ratio_summary` of :func:`peak_ratios`, with its counts: {base: {quantity: {n,
+    median, p10, p90, within_10pct, runs, overturned, …}}} (the JSON of results.json)."""
+    pr = peak_ratios(res, irecs, theta_ov)
+    return {base: {q: {**ratio_summary(pr[base][q]["ratios"]), **pr[base][q]["counts"]} for q in QUANTITIES}
+            for base in BASES}
+
+
+def overturning_angles(params: dict[str, np.ndarray]) -> dict:
+    """θ_ov [rad] of every random building, per base: {base: (building,)}."""
+    systems = _systems(params)
+    return {b: np.array([s.overturning_angle for s in systems[b]]) for b in BASES}
+
+
+# ---- the podium's governing γ -----------------------------------------------------------
+
+def governing_gamma(podium) -> float:
+    """The γ of the Makris–Vassiliou rocking frame: the mass the columns carry (cap beam
+    and superstructure, rigidly attached) over the total column mass,
+    ``(m_b + ιᵀm_sι) / (N_c m_c)`` (inf for massless columns). rockflex's ``gamma`` input
+    (``Podium.gamma``) is ``m_b / (N_c m_c)``: it leaves the superstructure out."""
+    columns = podium.columns * podium.column_mass
+    carried = podium.cap_mass + podium.building.total_mass
+    return carried / columns if columns > 0 else float("inf")
+
+
+def frame_p2(podium, gamma: float) -> float:
+    """Makris–Vassiliou ``p̂² = p²(1 + 2γ)/(1 + 3γ)`` [s⁻²] with the linearized column
+    ``p² = 3 g H / (4 R²)`` (``3g/(4R)`` times cos α), signed as ``RockingSystem.p2``
+    (negative: the unstable rocking mode). Equals ``podium.p2`` for the governing γ."""
+    H, R = podium.column_half_height, podium.R
+    p2 = 3.0 * G * H / (4.0 * R**2)
+    if not np.isfinite(gamma):
+        return -p2 * 2.0 / 3.0
+    return float(-p2 * (1.0 + 2.0 * gamma) / (1.0 + 3.0 * gamma))
+
+
+def frame_restitution(podium, gamma: float) -> float:
+    """Makris–Vassiliou restitution ``(1 − 1.5 sin²α + 3γ cos 2α)/(1 + 3γ)``. Equals
+    ``podium.restitution`` (Eq 21) for the governing γ."""
+    a = podium.alpha
+    if not np.isfinite(gamma):
+        return float(np.cos(2 * a))
+    return float((1.0 - 1.5 * np.sin(a) ** 2 + 3.0 * gamma * np.cos(2 * a)) / (1.0 + 3.0 * gamma))
+
+
+def podium_gamma(podium) -> dict:
+    """The podium's γ input and governing γ, the frame's p̂² and restitution from each,
+    beside rockflex's own ``p2`` and ``restitution`` (which the governing γ reproduces)."""
+    g_in, g_gov = podium.gamma, governing_gamma(podium)
+    return {"gamma_input": float(g_in), "gamma_governing": float(g_gov),
+            "p2": float(podium.p2), "restitution": float(podium.restitution),
+            "p2_frame_governing": frame_p2(podium, g_gov), "p2_frame_input": frame_p2(podium, g_in),
+            "restitution_frame_governing": frame_restitution(podium, g_gov),
+            "restitution_frame_input": frame_restitution(podium, g_in)}
+
+
+def gamma_study(params: dict[str, np.ndarray]) -> dict:
+    """:func:`podium_gamma` over the random podium buildings (range, median) and of the
+    §4 preset (``section4-podium``)."""
+    from ..io.systems import preset, system_from_dict
+    rows = [podium_gamma(s) for s in _systems(params)["podium"]]
+
+    def spread(key):
+        v = np.array([r[key] for r in rows])
+        return {"min": float(v.min()), "median": float(np.median(v)), "max": float(v.max())}
+
+    def worst(a, b):
+        return float(max(abs(r[a] / r[b] - 1.0) for r in rows))
+
+    random = {k: spread(k) for k in ("gamma_input", "gamma_governing", "p2", "restitution")}
+    for q in ("p2", "restitution"):
+        for which in ("governing", "input"):
+            random[f"max_rel_diff_{q}_frame_{which}"] = worst(f"{q}_frame_{which}", q)
+    return {"random_buildings": random,
+            "section4_podium": podium_gamma(system_from_dict(preset("section4-podium")))}
+
+
 # ---- figures (drawn by rockflex.plotting.surrogate) ----------------------------------
 
 def scatter_figure(res, irec, base, path: Path, title: str):
@@ -156,11 +318,36 @@ def scatter_figure(res, irec, base, path: Path, title: str):
                            {q: agr[q]["r2"] for q in QUANTITIES}, PAPER_R2[base], path, title)
 
 
-def suite_figure(per_record: list[dict], path: Path):
-    """Distribution of R² per record (θ_max and u_max, both systems)."""
-    from ..plotting.surrogate import plot_suite_r2
+def suite_figure(per_record: list[dict], path: Path) -> dict:
+    """Distribution of R² per record (θ_max and u_max, both systems), the axis cut at
+    ``R2_LOWER``; returns what the cut hides: {"lower_limit", base: {quantity: {"below",
+    "min", "no_r2"}}} (``no_r2``: records without an R², nothing rocks or one building)."""
+    from ..plotting.surrogate import R2_LOWER, off_scale, plot_suite_r2
     r2 = {base: {q: [a[base][q]["r2"] for a in per_record] for q in QUANTITIES} for base in BASES}
     plot_suite_r2(r2, PAPER_R2, {"foundation": FOUNDATION_SCALE, "podium": PODIUM_SCALE}, path)
+    out = {"lower_limit": R2_LOWER}
+    for base in BASES:
+        out[base] = {}
+        for q in QUANTITIES:
+            c = off_scale(r2[base][q], R2_LOWER)
+            out[base][q] = {"below": c["below"], "min": c["min"], "no_r2": c["missing"]}
+    return out
+
+
+def ratio_figure(res: dict, theta_ov: dict, path: Path, title: str, reference: dict | None = None,
+                 reference_label: str = ""):
+    """The peak ratios of every run of ``res`` (pooled over its records), per base and
+    quantity; ``reference``: another ``res`` drawn as an outline (Northridge beside the suites)."""
+    from ..plotting.surrogate import plot_peak_ratios
+    irecs = range(res["u_max"].shape[0])
+    pr = peak_ratios(res, irecs, theta_ov)
+    ratios = {b: {q: pr[b][q]["ratios"] for q in QUANTITIES} for b in BASES}
+    ref = None
+    if reference is not None:
+        rp = peak_ratios(reference, range(reference["u_max"].shape[0]), theta_ov)
+        ref = {b: {q: rp[b][q]["ratios"] for q in QUANTITIES} for b in BASES}
+    plot_peak_ratios(ratios, ratio_metrics(res, irecs, theta_ov), path, title=title, within=WITHIN,
+                     reference=ref, reference_label=reference_label)
 
 
 # ---- the section --------------------------------------------------------------------
@@ -188,13 +375,21 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None, suite: list
                "northridge": {"agreement": agr,
                               "u_max": res["u_max"][0].tolist(), "theta_max": res["theta_max"][0].tolist(),
                               "overturned": res["overturned"][0].astype(bool).tolist()}}
+    theta_ov = overturning_angles(params)
+    results["northridge"]["ratios"] = ratio_metrics(res, [0], theta_ov)
+    results["ratio_definition"] = {"theta_floor_over_theta_ov": THETA_FLOOR, "within": WITHIN,
+                                   "trust_fraction": TRUST_FRACTION}
+    results["podium_gamma"] = gam = gamma_study(params)
+    sres = None
     if suite:
         sres = run_study(params, suite, workers=workers, progress=progress)
         per = [agreement(sres, i) for i in range(len(suite))]
         path = out_dir / "suite_r2.png"
-        suite_figure(per, path)
+        r2_cut = suite_figure(per, path)
         figures.append({"path": path, "caption": f"Beyond the paper — R² of the 2DOF surrogate for each of "
-                                                 f"{len(suite)} FEMA P695 components ({n} buildings each)."})
+                                                 f"{len(suite)} FEMA P695 components ({n} buildings each); "
+                                                 f"the axis stops at {r2_cut['lower_limit']:g}, the records "
+                                                 f"below are drawn on its edge (▼) and counted."})
         stats, stats_table = _r2_stats(per)
         conf, conf_table = _confusion(per)
         tables.append({"title": "Beyond the paper: R² per record over the FEMA P695 suites",
@@ -204,7 +399,52 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None, suite: list
         results["suite"] = {"records": [r.name for r in suite], "per_record": per, "r2_stats": stats,
                             "confusion": conf, "worst_theta_records": _worst_theta(per, suite)}
         notes.append(_trust_statement(stats, conf))
+        irecs = range(len(suite))
+        results["suite"]["ratios"] = {"per_record": [ratio_metrics(sres, [i], theta_ov) for i in irecs],
+                                      "pooled": ratio_metrics(sres, irecs, theta_ov)}
+        results["suite"]["r2_figure"] = r2_cut
+    t, f = _ratio_outputs(out_dir, n, res, sres, suite, theta_ov, results)
+    tables += t
+    figures += f
+    tables.append({"title": "§5: the podium's governing γ beside its `gamma` input",
+                   "text": _gamma_text(gam), "markdown": _gamma_table(gam, n)})
     return {"results": results, "figures": figures, "tables": tables, "notes": notes}
+
+
+def _ratio_outputs(out_dir: Path, n: int, res: dict, sres: dict | None, suite, theta_ov: dict,
+                   results: dict) -> tuple[list, list]:
+    """The ratio tables (pooled and per record) and figure, from the ratios in ``results``."""
+    tables, figures = [], []
+    agr = results["northridge"]["agreement"]
+    ratio_rows = {"Northridge": results["northridge"]["ratios"]}
+    lows = [agr[b]["theta_max"]["r2"] for b in BASES]
+    ratio_per = None
+    if sres is not None:
+        ratio_per = results["suite"]["ratios"]["per_record"]
+        ratio_rows[f"FEMA P695, {len(suite)} records pooled"] = results["suite"]["ratios"]["pooled"]
+        lows = [results["suite"]["r2_figure"][b]["theta_max"]["min"] for b in BASES]
+    lows = [x for x in lows if np.isfinite(x)]
+    lowest = min(lows) if lows else None
+    tables.append({"title": "§5 and beyond: the peak ratio 2DOF / full model per (building, record) run",
+                   "text": _ratio_text(ratio_rows, n, lowest),
+                   "markdown": _ratio_table(ratio_rows, ratio_per)})
+    if sres is not None:
+        tables.append({"title": "Beyond the paper: the peak ratio 2DOF / full model per record — median "
+                                "(fraction within ±10 %, runs counted)",
+                       "markdown": _ratio_record_table(ratio_per, suite)})
+    path = out_dir / "surrogate_ratios.png"
+    if sres is not None:
+        ratio_figure(sres, theta_ov, path, f"2DOF / full model peaks, {n} buildings × {len(suite)} FEMA P695 "
+                                           f"records (orange: Northridge)", reference=res,
+                     reference_label="Northridge")
+        what = f"{n} buildings × {len(suite)} FEMA P695 components (Northridge outlined)"
+    else:
+        ratio_figure(res, theta_ov, path, f"2DOF / full model peaks, {n} buildings, Northridge")
+        what = f"{n} buildings under Northridge"
+    figures.append({"path": path, "caption": f"The peak ratios 2DOF / full model, {what}: θ_max over "
+                                             f"the runs that rock (θ_max,full > {THETA_FLOOR:g} θ_ov), u_max "
+                                             f"over every run; neither overturned. Shaded: ±{WITHIN:.0%}."})
+    return tables, figures
 
 
 def _northridge_table(res: dict, agr: dict) -> str:
@@ -280,3 +520,123 @@ def _trust_statement(stats, conf) -> str:
                  "foundation and for u_max on a podium; check θ_max on a podium with the full model when "
                  "rocking is marginal.")
     return " ".join(parts)
+
+
+# ---- the ratio and γ tables -----------------------------------------------------------
+
+_NAMES = {"u_max": "u_max", "theta_max": "θ_max"}
+
+
+def _fmt(x, spec=".3f", none="—"):
+    return format(x, spec) if x is not None and np.isfinite(x) else none
+
+
+def _ratio_table(rows: dict, per_record: list[dict] | None) -> str:
+    """One row per record set, base and quantity: the ratio statistics and what they leave out."""
+    out = ["| system | quantity | records | runs counted (of) | median | 10–90 % | within ±10 % | "
+           "rock in full only / in 2DOF only (θ) | records with < half the runs within ±10 % |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for label, m in rows.items():
+        for base in BASES:
+            for q in QUANTITIES:
+                d = m[base][q]
+                mis = (f"{d['rocks_full_only']} / {d['rocks_reduced_only']}" if q == "theta_max" else "—")
+                poor = "—"
+                if per_record is not None and label != "Northridge":
+                    f = [r[base][q]["within_10pct"] for r in per_record if r[base][q]["n"]]
+                    poor = f"{sum(x < 0.5 for x in f)} of {len(f)}"
+                band = f"{_fmt(d['p10'], '.2f')}–{_fmt(d['p90'], '.2f')}"
+                out.append(f"| {base} | {_NAMES[q]} | {label} | {d['n']} ({d['runs']}) | {_fmt(d['median'])} "
+                           f"| {band} | {_fmt(d['within_10pct'], '.0%')} | {mis} | {poor} |")
+    return "\n".join(out)
+
+
+def _ratio_record_table(per_record: list[dict], suite: list[Record]) -> str:
+    head = " | ".join(f"{b} {_NAMES[q]}" for b in BASES for q in QUANTITIES[::-1])
+    out = [f"| record | {head} |", "|---|" + "---|" * (2 * len(BASES))]
+    for rec, m in zip(suite, per_record):
+        cells = []
+        for b in BASES:
+            for q in QUANTITIES[::-1]:
+                d = m[b][q]
+                cells.append(f"{_fmt(d['median'], '.2f')} ({_fmt(d['within_10pct'], '.0%')}, {d['n']})"
+                             if d["n"] else "— (0)")
+        out.append(f"| {rec.name} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def _verdict(d: dict) -> str:
+    if not d["n"]:
+        return "no run counts"
+    word = "passes" if d["within_10pct"] >= TRUST_FRACTION else "fails"
+    return (f"{word} ({d['within_10pct']:.0%} of {d['n']} runs within ±{WITHIN:.0%}, median "
+            f"{d['median']:.2f}, 10–90 % {d['p10']:.2f}–{d['p90']:.2f})")
+
+
+def _ratio_text(rows: dict, n: int, lowest_r2: float | None = None) -> str:
+    label, m = list(rows.items())[-1]
+    low = ""
+    if lowest_r2 is not None and np.isfinite(lowest_r2):
+        value = f"{lowest_r2:,.0f}" if abs(lowest_r2) >= 1000 else f"{lowest_r2:.3g}"
+        low = f" (the lowest θ_max R² of a record here is {value})"
+    parts = [
+        f"R² compares the 2DOF's peaks across the {n} buildings of one record: where they barely rock, the "
+        f"full model's θ_max hardly varies, and one building's grazing uplift decides R²{low}. The ratio "
+        f"2DOF / full model asks, run by run, how far the 2DOF's peak is from the full model's: θ_max over "
+        f"the runs that rock in the full model (θ_max,full > {THETA_FLOOR:g} θ_ov, neither model "
+        f"overturned; a 2DOF that stays down there counts, as a ratio near 0), u_max over every run that "
+        f"overturned in neither model. The runs that rock in the 2DOF only (an infinite ratio) are counted "
+        f"beside, not hidden. Read with the bar 'within ±{WITHIN:.0%} in at least {TRUST_FRACTION:.0%} of "
+        f"the runs', {label}:"]
+    for base in BASES:
+        parts.append(f"On a {base} the 2DOF's θ_max {_verdict(m[base]['theta_max'])}, its u_max "
+                     f"{_verdict(m[base]['u_max'])}.")
+    parts.append("A high R² does not mean a small error: R² weighs the errors against the spread of the "
+                 "peaks across the buildings: +10 % on every building reads as R² = 1 − 0.01 (1 + 1/CV²), "
+                 "0.95 to 0.98 for peaks with a coefficient of variation CV of 0.5 to 1, and a few µrad as "
+                 "R² ≪ 0 where the peaks hardly spread. This reading can "
+                 "therefore fail where the R² summary above trusts the 2DOF. Where it fails, run the full "
+                 "model or a surrogate with more modes (docs/surrogate-accuracy.md measures k = 2 and 3).")
+    return " ".join(parts)
+
+
+def _gamma_text(gam: dict) -> str:
+    rb, s4 = gam["random_buildings"], gam["section4_podium"]
+    exact = max(rb["max_rel_diff_p2_frame_governing"], rb["max_rel_diff_restitution_frame_governing"])
+    return (
+        "rockflex's podium input `gamma` is the cap beam over the columns, m_b/(N_c m_c); it leaves the "
+        "superstructure out. The γ of the Makris–Vassiliou rocking frame is the whole mass the columns "
+        "carry over the columns: with the superstructure on the cap beam, (m_b + ιᵀm_sι)/(N_c m_c) = "
+        "γ_input (1 + η). It governs the frame's frequency p̂² = p²(1 + 2γ)/(1 + 3γ) (p² = 3gH/(4R²) of the "
+        "linearized column) — which is rockflex's |p²| = M_θ g H / I_θ,p, whose M_θ and I_θ,p hold the "
+        "superstructure — and its restitution (1 − 1.5 sin²α + 3γ cos 2α)/(1 + 3γ), which is Eq 21; uplift "
+        "(at g tan α) does not depend on it. With the governing γ these formulas give rockflex's p² and r "
+        f"to {exact:.0e} "
+        f"(relative, every random building); with the `gamma` input p² would be off by up to "
+        f"{rb['max_rel_diff_p2_frame_input']:.1%} and r by {rb['max_rel_diff_restitution_frame_input']:.2%}. "
+        f"Little here, because γ ≥ {rb['gamma_input']['min']:g} puts both near the γ → ∞ limits (2/3 and "
+        f"cos 2α), but (1 + 2γ)/(1 + 3γ) is 0.75 at γ = 1 against 0.67 at γ = 21 (γ_input = 1, η = 20): "
+        f"for a light cap the input γ misstates the frame. The §4 preset: γ_input {s4['gamma_input']:g}, "
+        f"governing {s4['gamma_governing']:g}.")
+
+
+def _gamma_table(gam: dict, n: int) -> str:
+    rb, s4 = gam["random_buildings"], gam["section4_podium"]
+
+    def rng(key, spec):
+        d = rb[key]
+        return f"{d['min']:{spec}} to {d['max']:{spec}} (median {d['median']:{spec}})"
+
+    return "\n".join([
+        "| podium | γ input m_b/(N_c m_c) | governing γ (m_b + ιᵀm_sι)/(N_c m_c) | p² [s⁻²] "
+        "(rockflex = frame, governing γ) | p̂² with the input γ | r (rockflex = frame, governing γ) | "
+        "r with the input γ |",
+        "|---|---|---|---|---|---|---|",
+        f"| §5, {n} random buildings (range) | {rng('gamma_input', 'g')} | {rng('gamma_governing', 'g')} | "
+        f"{rng('p2', '.3f')} | off by ≤ {rb['max_rel_diff_p2_frame_input']:.1%} | "
+        f"{rng('restitution', '.3f')} | off by ≤ {rb['max_rel_diff_restitution_frame_input']:.2%} |",
+        f"| §4 preset (section4-podium) | {s4['gamma_input']:g} | {s4['gamma_governing']:g} | "
+        f"{s4['p2']:.4f} = {s4['p2_frame_governing']:.4f} | {s4['p2_frame_input']:.4f} | "
+        f"{s4['restitution']:.4f} = {s4['restitution_frame_governing']:.4f} | "
+        f"{s4['restitution_frame_input']:.4f} |",
+    ])
