@@ -41,3 +41,52 @@ def test_bad_record_option_is_one_line():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: record")
+
+
+def test_results_carry_the_ratio_metric_and_the_governing_gamma(paper_out):
+    import numpy as np
+
+    from rockflex.paper import section5 as s5
+    s5_res = json.loads((paper_out / "results.json").read_text())["sections"]["section5"]["results"]
+    assert s5_res["ratio_definition"] == {"theta_floor_over_theta_ov": s5.THETA_FLOOR, "within": s5.WITHIN,
+                                          "trust_fraction": s5.TRUST_FRACTION}
+    # Northridge's ratios, recomputed from the peaks results.json stores beside them
+    nr = s5_res["northridge"]
+    theta_ov = s5.overturning_angles({k: np.array(v) for k, v in s5_res["buildings"].items()})
+    for ib, base in enumerate(s5.BASES):
+        ok = ~np.array(nr["overturned"][ib]).any(axis=0)
+        full, red = (np.array(nr["theta_max"][ib][m]) for m in (0, 1))
+        rocks = ok & (full > 1e-3 * theta_ov[base])
+        r = red[rocks] / full[rocks]
+        got = nr["ratios"][base]["theta_max"]
+        assert got["n"] == rocks.sum()
+        if rocks.any():
+            assert got["median"] == np.median(r)
+            assert got["within_10pct"] == np.mean(np.abs(r - 1) <= 0.1 + 1e-12)
+        u = np.array(nr["u_max"][ib][1])[ok] / np.array(nr["u_max"][ib][0])[ok]
+        assert nr["ratios"][base]["u_max"]["median"] == np.median(u)
+    # per record and pooled over the suites; the pooled counts are the records' counts summed
+    suite = s5_res["suite"]
+    per, pooled = suite["ratios"]["per_record"], suite["ratios"]["pooled"]
+    assert len(per) == len(suite["records"])
+    for base in s5.BASES:
+        for q in s5.QUANTITIES:
+            for key in ("n", "runs", "overturned"):
+                assert pooled[base][q][key] == sum(r[base][q][key] for r in per), (base, q, key)
+            assert set(pooled[base][q]) >= {"median", "p10", "p90", "within_10pct"}
+    # the R² figure's cut: what it counts below the axis is what per_record holds
+    cut = suite["r2_figure"]
+    for base in s5.BASES:
+        for q in s5.QUANTITIES:
+            r2 = [a[base][q]["r2"] for a in suite["per_record"]]
+            assert cut[base][q]["below"] == sum(v is not None and v < cut["lower_limit"] for v in r2)
+            assert cut[base][q]["no_r2"] == sum(v is None for v in r2)
+    assert cut["podium"]["theta_max"]["below"] >= 1        # --quick's NF08a, R² ≈ −44 635
+    gam = s5_res["podium_gamma"]
+    assert gam["section4_podium"]["gamma_governing"] == 110.0
+    n = np.array(s5_res["buildings"]["stories"])
+    assert gam["random_buildings"]["gamma_governing"]["min"] == 10.0 * (n.min() + 1)
+    assert (paper_out / "surrogate_ratios.png").stat().st_size > 20_000
+    md = (paper_out / "report.md").read_text()
+    assert "the peak ratio 2DOF / full model per (building, record) run" in md
+    assert "governing γ" in md
