@@ -581,7 +581,7 @@ def _ratio_text(rows: dict, n: int, lowest_r2: float | None = None) -> str:
         low = f" (the lowest θ_max R² of a record here is {value})"
     parts = [
         f"R² compares the 2DOF's peaks across the {n} buildings of one record: where they barely rock, the "
-        f"full model's θ_max hardly varies, and one building's grazing uplift decides R²{low}. The ratio "
+        f"full model's θ_max hardly varies, and one building can decide R²{low}. The ratio "
         f"2DOF / full model asks, run by run, how far the 2DOF's peak is from the full model's: θ_max over "
         f"the runs that rock in the full model (θ_max,full > {THETA_FLOOR:g} θ_ov, neither model "
         f"overturned; a 2DOF that stays down there counts, as a ratio near 0), u_max over every run that "

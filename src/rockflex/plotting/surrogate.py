@@ -159,7 +159,8 @@ def plot_peak_ratios(ratios: dict, summaries: dict, path: Path, *, title: str, w
                      reference: dict | None = None, reference_label: str = "") -> Path:
     """Distributions of the peak ratios reduced/full, one panel per base (rows) and
     quantity (columns), log x-axis, the ±``within`` band shaded, median and 10–90 % band
-    marked; ratios outside :data:`RATIO_LIMITS` are drawn in the edge bins and counted.
+    marked, bars as shares of the runs; ratios outside :data:`RATIO_LIMITS` are drawn in
+    the edge bins and counted.
     ``path`` (.png) and the same name in .pdf.
 
     Parameters
@@ -182,12 +183,14 @@ def plot_peak_ratios(ratios: dict, summaries: dict, path: Path, *, title: str, w
             ax.axvline(1.0, color="k", lw=0.8)
             r = np.asarray(ratios[base][q], float)
             clip = off_scale(r, lo, hi)
-            if r.size:
-                ax.hist(clip["shown"], bins=bins, color="C0", alpha=0.75, label=f"{r.size} runs")
+            # shares of runs per bin, so that a reference of fewer runs has the same scale
+            if clip["shown"].size:
+                ax.hist(clip["shown"], bins=bins, weights=np.full(clip["shown"].size, 1 / clip["shown"].size),
+                        color="C0", alpha=0.75, label=f"{r.size} runs")
             if reference is not None and np.size(reference[base][q]):
-                ref = off_scale(reference[base][q], lo, hi)
-                ax.hist(ref["shown"], bins=bins, histtype="step", color="C1", lw=1.2,
-                        label=f"{reference_label} ({np.size(reference[base][q])} runs)")
+                ref = off_scale(reference[base][q], lo, hi)["shown"]
+                ax.hist(ref, bins=bins, weights=np.full(ref.size, 1 / ref.size), histtype="step", color="C1",
+                        lw=1.2, label=f"{reference_label} ({ref.size} runs)")
             st = summaries[base][q]
             if st["n"]:
                 ax.axvline(st["median"], color="C3", lw=1.2, label="median")
@@ -210,7 +213,7 @@ def plot_peak_ratios(ratios: dict, summaries: dict, path: Path, *, title: str, w
             ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
             ax.xaxis.set_minor_formatter(NullFormatter())
             ax.set_xlabel(f"{name}: 2DOF / full model")
-            ax.set_ylabel("runs")
+            ax.set_ylabel("share of the runs")
             ax.set_title(f"{base}: {name}", fontsize=10)
             ax.legend(fontsize=7, loc="upper right")
             ax.grid(alpha=0.3, which="both")
