@@ -14,8 +14,9 @@ that overturned in neither model; overturned cases are counted and drawn, not dr
 silently. The squared Pearson correlation is reported beside it.
 
 R² is a poor guide where rocking is marginal: a record under which the buildings barely
-uplift gives a tiny Σ(x − x̄)², and one building's θ_max of a few µrad against a full
-model's zero makes R² −44 635 (FEMA P695 NF08a, podium, ``--quick``). Beside it, per
+uplift gives a tiny Σ(x − x̄)², and one building whose 2DOF rocks to 1e-3 θ_ov while its
+full model only grazes (3e-6 θ_ov) makes R² −44 635 (FEMA P695 NF08a, podium,
+``--quick``). Beside it, per
 (building, record) run, the ratio ``θ_max,2DOF / θ_max,full`` over the runs that rock
 (``θ_max,full > THETA_FLOOR · θ_ov``, neither model overturned) and ``u_max,2DOF /
 u_max,full`` over every run that overturned in neither model: their median, 10–90 %
@@ -51,8 +52,8 @@ PAPER_R2 = {"foundation": {"u_max": 0.95, "theta_max": 0.999}, "podium": {"u_max
 BASES = ("foundation", "podium")
 QUANTITIES = ("u_max", "theta_max")
 THETA_FLOOR = 1e-3
-"""A run rocks when ``θ_max > THETA_FLOOR · θ_ov`` (θ_ov of its building; 0.1–0.2 mrad
-here). Below it an uplift only grazes: the podium's full model reaches 3e-6 θ_ov under
+"""A run rocks when ``θ_max > THETA_FLOOR · θ_ov`` (θ_ov of its building; about
+0.1–0.2 mrad here). Below it an uplift only grazes: the podium's full model reaches 3e-6 θ_ov under
 NF08a (the record of R² = −44 635), a 2DOF 1e-11 θ_ov under NF15a; a ratio of two such
 grazes is noise. A choice, not a measurement: rocking that shows in Figs 9–10 starts near
 1e-2 θ_ov, and the few runs between the floor and that are kept (they are marginal
