@@ -517,9 +517,9 @@ def _trust_statement(stats, conf) -> str:
     parts.append("Where the podium barely rocks (records scaled by 0.2 leave many buildings near the "
                  "uplift threshold, and records under which no building rocks give no R² at all), the "
                  "2DOF's θ_max error is of the size of θ_max itself and its R² is low; its roof "
-                 "displacement stays reliable. In short: trust the 2DOF surrogate for θ_max and u_max on a "
-                 "foundation and for u_max on a podium; check θ_max on a podium with the full model when "
-                 "rocking is marginal.")
+                 "displacement stays reliable. By R² alone one would trust the 2DOF for θ_max and u_max on a "
+                 "foundation and for u_max on a podium; the run-by-run peak ratios below are the reading "
+                 "to act on (a uniform bias hardly moves R²).")
     return " ".join(parts)
 
 
