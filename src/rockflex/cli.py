@@ -259,6 +259,45 @@ def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for 
                      f"({doc['results']['wall_time_seconds']:.1f} s)")
 
 
+@app.command()
+def assess(spec: Path = typer.Argument(..., help="assessment specification (.json or .toml)"),
+           out: Path = typer.Option(..., "--out", help="output folder"),
+           workers: Optional[int] = typer.Option(None, "--workers",
+                                                 help="local worker processes (default: all cores)"),
+           scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                   help="Dask scheduler address (tcp://host:8786)"),
+           json_: bool = typer.Option(False, "--json", help="print the summary as JSON")):
+    """ASCE 7-16 Chapter 16 assessment: target spectrum, selected and scaled records, every
+    record run, the §16.4.1 acceptance checks; writes assessment.json, report.html,
+    assessment.xlsx and CSV tables (see docs/assess.md)."""
+    from .io.output import dumps
+    from .studies.assessment_report import assess as run_assess
+
+    doc = run_assess(spec, out, workers=workers, scheduler=scheduler, progress=not json_)
+    if json_:
+        print(dumps(doc))
+        return
+    from rich.markup import escape
+    from rich.table import Table
+    table = Table(title=f"ASCE 7-16 §16.4.1 checks (Risk Category {doc['risk_category']}, "
+                        f"{len(doc['records'])} records, {doc['model']} model)")
+    for col in ("check", "limit", "value", "ok"):
+        table.add_column(escape(col), justify="left" if col == "check" else "right")
+    for name, c in doc["checks"].items():
+        value = "unbounded" if c["value"] is None else f"{c['value']:.4g}"
+        table.add_row(name, f"{c['limit']:.4g}", value, "pass" if c["ok"] else "FAIL")
+    con = _console()
+    con.print(table)
+    con.print(("ACCEPTABLE" if doc["acceptable"] else "NOT ACCEPTABLE")
+              + f" — {doc['summary']['overturned_count']} overturned, "
+              f"{doc['summary']['unacceptable_count']} unacceptable response(s); "
+              f"{doc['backend']} on {doc['workers']} worker(s), {doc['seconds']:.1f} s")
+    for note in doc["notes"]:
+        con.print(f"note: {escape(note)}")
+    for f in doc["files"]:
+        con.print(f"wrote {escape(f)}")
+
+
 def main(argv=None) -> int:
     """Entry point: runs the app, turning every error into one line; returns the exit
     status (the console script passes it to ``sys.exit``)."""
