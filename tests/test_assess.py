@@ -34,7 +34,7 @@ def _spec():
 
 def _write(folder: Path, spec: dict, name="spec.json") -> Path:
     """A spec beside the example's building file (copied), so relative paths work."""
-    (folder / "building-10story.json").write_text((EXAMPLES / "building-10story.json").read_text())
+    (folder / "shear-foundation.json").write_text((EXAMPLES / "shear-foundation.json").read_text())
     p = folder / name
     p.write_text(json.dumps(spec))
     return p
@@ -82,7 +82,7 @@ def test_files_written_and_json_keys(example, doc):
     assert doc["model"] == "full" and doc["modes"] == 10
     assert doc["hazard"]["spec"] == _spec()["hazard"] and doc["scaling"]["method"] == "asce7"
     # T1 is the fixed-base first period of the building file
-    system = rf.load_system(EXAMPLES / "building-10story.json")
+    system = rf.load_system(EXAMPLES / "shear-foundation.json")
     assert doc["system"]["T1"] == pytest.approx(system.building.modes.periods[0], rel=1e-12)
     # --json printed the same verdict and numbers
     assert printed["acceptable"] == doc["acceptable"] and printed["summary"] == doc["summary"]
@@ -142,7 +142,7 @@ def test_workbook_and_csv_equal_json(example, doc):
 
 
 def test_each_record_equals_a_direct_simulation(doc):
-    system = rf.load_system(EXAMPLES / "building-10story.json")
+    system = rf.load_system(EXAMPLES / "shear-foundation.json")
     theta_ov = system.overturning_angle
     height = system.building.heights[-1]
     for r in doc["records"]:
@@ -250,7 +250,7 @@ def test_one_overturned_record_passes_risk_category_II_fails_IV():
                                                       "limit": 1, "value": 1, "ok": True}
     assert ii["acceptable"] is True
     (bad,) = [r for r in ii["records"] if r["unacceptable"]]
-    assert bad["overturned"] and bad["reasons"][0] == "overturned" and bad["theta_ratio"] >= 1 - 1e-9
+    assert bad["overturned"] and bad["reasons"] == ["overturned"] and bad["theta_ratio"] >= 1 - 1e-9
     # the overturned run's demands do not enter the mean: max(1.2 × median, mean of the others)
     others = [r["theta_ratio"] for r in ii["records"] if not r["unacceptable"]]
     ranked = sorted(others) + [math.inf]
@@ -279,7 +279,7 @@ def test_acceptance_rules_on_constructed_suites():
     for rc, expect in (("I", True), ("II", True), ("III", False), ("IV", False)):
         s, c, ok, why = A.acceptance(_recs(vals[:10] + [1.0], overturned={10}), crit, rc)
         assert ok is expect and c["unacceptable_responses"]["value"] == 1
-        assert c["theta_ratio_mean"]["ok"]
+        assert c["theta_ratio_mean"]["ok"] and why[10] == ["overturned"] and not any(why[:10])
     # the allowance needs 11 ground motions: with 10, none is permitted
     s, c, ok, why = A.acceptance(_recs(vals[:9] + [1.0], overturned={9}), crit, "II")
     assert not ok and c["unacceptable_responses"]["limit"] == 0
@@ -361,7 +361,7 @@ def test_bad_input_one_line_exit_2_nothing_written(name, tmp_path, capsys):
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {field}: "), err
     assert not out.exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["building-10story.json", "spec.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["shear-foundation.json", "spec.json"]
 
 
 @pytest.mark.parametrize("case", ["malformed", "workers", "out-is-file", "no-spec"])
@@ -371,7 +371,7 @@ def test_bad_command_line(case, tmp_path, capsys):
     args = ["assess", str(spec), "--out", str(out)]
     field = {"malformed": "spec", "workers": "workers", "out-is-file": "out", "no-spec": "spec"}[case]
     if case == "malformed":
-        spec.write_text('{"system": "building-10story.json",')
+        spec.write_text('{"system": "shear-foundation.json",')
     elif case == "workers":
         args += ["--workers", "0"]
     elif case == "out-is-file":

@@ -58,7 +58,8 @@ def _strip(doc):
 def systems() -> list[str]:
     from rockflex.io.systems import PRESETS
     examples = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").iterdir()
-                      if p.suffix in (".json", ".toml") and p.stem != "spectrum")
+                      if p.suffix in (".json", ".toml") and p.stem != "spectrum"
+                      and not p.stem.startswith("assess-"))
     return list(PRESETS) + examples
 
 

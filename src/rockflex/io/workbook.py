@@ -1,7 +1,8 @@
 """Tables to files: an Excel workbook of named sheets (openpyxl, imported where used) and
 CSV files. A table is ``(header, rows)``: a list of column names and a list of rows of
-str, int, float, bool or None. Numbers are written as numbers, full precision (a float
-read back is the float written). Files are written atomically (:func:`atomic_path`)."""
+str, int, float, bool or None. Numbers are written as numbers: in CSV by ``repr`` (a
+float read back is the float written), in the workbook with openpyxl's 16 significant
+digits ("%.16g": within 5e-16 relative). Files are written atomically (:func:`atomic_path`)."""
 from __future__ import annotations
 
 import csv

@@ -330,11 +330,11 @@ def unacceptable_reasons(demands: Mapping, criteria: Mapping,
     """Why one record's response is unacceptable (an empty list: it is acceptable).
 
     Overturning is an unacceptable response (the structure does not come back: ASCE 7-16
-    §16.4.1.1 counts a collapse as one); so is a demand above ``factor`` × the limit of a
-    criterion on its mean."""
+    §16.4.1.1 counts a collapse as one; the reason is then ``"overturned"`` alone); so is
+    a demand above ``factor`` × the limit of a criterion on its mean."""
+    if demands["overturned"]:          # the run stopped at θ_ov: nothing else to judge
+        return ["overturned"]
     reasons = []
-    if demands["overturned"]:
-        reasons.append("overturned")
     for name, limit in criteria.items():
         q = name[:-len("_mean")]
         key = QUANTITIES[q][0]
