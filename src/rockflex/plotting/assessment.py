@@ -92,10 +92,13 @@ def plot_demands(path, *, names: Sequence[str], panels: Sequence[dict], unaccept
                        label=f"unacceptable above {p['record_limit']:.4g}")
         if p.get("mean") is not None:
             ax.axhline(p["mean"], color="C2", lw=1.3, ls=":", label=f"suite mean {p['mean']:.4g}")
+        lines = [float(p[k]) for k in ("limit", "record_limit", "mean") if p.get(k) is not None]
+        tops = [float(np.nanmax(v)) if v.size else 0.0] + lines
+        ax.set_ylim(0, 1.12 * max(tops) if max(tops) > 0 else 1)
         ax.set_ylabel(p["label"], fontsize=8)
         ax.grid(alpha=0.3, axis="y")
         if any(p.get(k) is not None for k in ("limit", "record_limit", "mean")):
-            ax.legend(fontsize=7, loc="upper right")
+            ax.legend(fontsize=7, loc="best")
     axes[-1].set_xticks(x)
     axes[-1].set_xticklabels(names, rotation=60, fontsize=8)
     if title:
