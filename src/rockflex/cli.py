@@ -62,7 +62,8 @@ def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or p
     con.print(table)
     r = doc["rocking"]
     con.print(f"p² = {r['p2']:.6g} s⁻²   θ_ov = {r['overturning_angle']:.6g} rad   "
-              f"M_r = {r['resisting_moment']:.6g} N·m   rocking eigenvalue = {r['rocking_eigenvalue']:.6g} s⁻²")
+              f"M_r = {r['resisting_moment']:.6g} N·m   "
+              f"rocking eigenvalue = {r['rocking_eigenvalue']:.6g} s⁻²")
     if s.kind == "podium":
         con.print(f"r = {r['restitution']:.6g}   α = {r['alpha']:.6g} rad   H/B = {s.aspect_ratio:.6g}")
     else:
@@ -73,12 +74,14 @@ def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or p
 
 @app.command()
 def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
-             record: str = typer.Option(..., "--record", help="record file (.AT2, text) or name (see `rockflex records`)"),
+             record: str = typer.Option(..., "--record",
+                                        help="record file (.AT2, text) or name (see `rockflex records`)"),
              scale: float = typer.Option(1.0, "--scale", help="factor on the record"),
              units: str = typer.Option("g", "--units", help="record units: g or m/s2"),
              dt: Optional[float] = typer.Option(None, "--dt", help="time step of a one-column record [s]"),
              model: str = typer.Option("surrogate", "--model", help="full or surrogate"),
-             modes_: Optional[int] = typer.Option(None, "--modes", help="modes kept by the surrogate (default 1)"),
+             modes_: Optional[int] = typer.Option(None, "--modes",
+                                                  help="modes kept by the surrogate (default 1)"),
              json_: bool = typer.Option(False, "--json", help="print JSON"),
              out: Optional[Path] = typer.Option(None, "--out", help="time series file: .csv, .npz or .nc"),
              plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg")):
@@ -99,7 +102,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        resp = run(s, ground, model=model, modes=modes_, scale=scale, series=out is not None or plot is not None)
+        resp = run(s, ground, model=model, modes=modes_, scale=scale,
+                   series=out is not None or plot is not None)
     if out is not None:
         write_series(resp, out)
     if plot is not None:
@@ -116,7 +120,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
               f"roof displacement max = {resp.roof_displacement_max:.6g} m   "
               f"base shear max = {resp.base_shear_max:.6g} N")
     con.print(f"uplifts {resp.uplifts}, impacts {resp.impacts}, "
-              f"{'OVERTURNED at t = %.4f s' % resp.overturning_time if resp.overturned else 'no overturning'}; "
+              + (f"OVERTURNED at t = {resp.overturning_time:.4f} s" if resp.overturned else "no overturning")
+              + "; "
               f"energy balance error {resp.energy_balance_error:.2e}")
     for w in resp.warnings:
         con.print(f"warning: {w}")
@@ -244,10 +249,14 @@ def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) o
 @app.command()
 def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for figures and the report"),
           quick: bool = typer.Option(False, "--quick", help="reduced grids and building counts (~1 min)"),
-          el_centro: Optional[str] = typer.Option(None, "--el-centro", help="record file or name replacing El Centro"),
-          northridge: Optional[str] = typer.Option(None, "--northridge", help="record file or name replacing Northridge"),
-          no_suites: bool = typer.Option(False, "--no-suites", help="skip the FEMA P695 study beyond the paper"),
-          workers: Optional[int] = typer.Option(None, "--workers", help="processes for the record suites (default: all cores)")):
+          el_centro: Optional[str] = typer.Option(None, "--el-centro",
+                                                  help="record file or name replacing El Centro"),
+          northridge: Optional[str] = typer.Option(None, "--northridge",
+                                                   help="record file or name replacing Northridge"),
+          no_suites: bool = typer.Option(False, "--no-suites",
+                                         help="skip the FEMA P695 study beyond the paper"),
+          workers: Optional[int] = typer.Option(None, "--workers",
+                                                help="processes for the record suites (default: all cores)")):
     """Rerun the paper's studies (§3–§5) and write figures, report.md/.html and results.json."""
     from .paper.report import run_paper
 
