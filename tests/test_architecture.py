@@ -66,7 +66,6 @@ ALL = list(_modules())
 
 # being removed: each entry is a violation still on main (the set is to be empty)
 KNOWN_EXCEPTIONS = {
-    "model.hybrid imports rockflex.engine.kernel",
 }
 
 

@@ -13,6 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .engine import coefficients
 from .engine import kernel as integrator
 from .errors import InputError
 from .model.hybrid import ROCK, HybridSystem
@@ -238,7 +239,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
     if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
         h0 = float(np.median(np.diff(t)))
-    step = hs.nominal_step(h0, energy)
+    step = coefficients.step_coefficients(hs, h0, energy)
     n = hs.state_size
     nsamp = t.size
     cap = 1024 + nsamp // 4               # events; grown (and the run repeated) if too few
@@ -251,7 +252,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
             t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock,
             hs.mo_ground, hs.resisting_moment, hs.overturning_angle, hs.modes, hs.impact,
             hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
-            series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, integrator.GAUSS_NODES, integrator.GAUSS_WEIGHTS)
+            series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, coefficients.GAUSS_NODES, coefficients.GAUSS_WEIGHTS)
         if status == integrator.OK:
             break
         cap *= 4

@@ -24,23 +24,15 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.first_order_hold import TINY, propagation_coefficients
+from ..model.first_order_hold import TINY
+from .coefficients import ENERGY_PANEL_ANGLE
+from ..model.hybrid import (OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT,  # noqa: F401
+                            ZENO_AMPLITUDE)
 
 TIME_TOLERANCE = 1e-12
 """Events are located to this many seconds."""
 
-ZENO_AMPLITUDE = 1e-12
-"""A podium's Zeno sequence of impacts ends (rest) at an impact whose rebound would
-rise less than this fraction of θ_ov (the velocity threshold is ``rest_velocity``)."""
 
-GAUSS_NODES = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
-GAUSS_WEIGHTS = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
-
-ENERGY_PANEL_ANGLE = 0.5
-"""Largest |λ|·(panel width) of the energy quadrature."""
-
-# output rows of a phase (linear functionals of the state), in this order
-OUT_THETA, OUT_THETA_DOT, OUT_ROOF, OUT_SHEAR, OUT_MO, OUT_POWER = range(6)
 
 # event kinds
 EV_UPLIFT, EV_IMPACT, EV_REST, EV_OVERTURN = 0, 1, 2, 3
@@ -782,27 +774,3 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
         done = j + 2
     _to_state(V[phase], y, x)
     return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x
-
-
-# ---- coefficients of the nominal step (numpy, once per run) ----------------------------
-
-def nominal_step(lam, beta, gam, h, energy=True):
-    """``E, C0, C1, CC`` (2, n) for one step of length h in each phase, and the energy
-    quadrature nodes ``EN, A0, A1, AC`` (2, G, n), ``GT`` (G,), ``GW`` (G,) (G = 0
-    without ``energy``: a run that does not balance energy never reads them)."""
-    n = lam.shape[1]
-    E = np.zeros((2, n), complex)
-    C0, C1, CC = np.zeros_like(E), np.zeros_like(E), np.zeros_like(E)
-    lam_max = np.abs(lam).max()
-    panels = int(lam_max * h / ENERGY_PANEL_ANGLE) + 1 if energy else 0
-    width = h / max(panels, 1)
-    GT = (np.arange(panels)[:, None] * width + 0.5 * width * (1.0 + GAUSS_NODES[None, :])).ravel()
-    GW = np.tile(0.5 * width * GAUSS_WEIGHTS, panels)
-    EN = np.zeros((2, GT.size, n), complex)
-    A0n, A1n, ACn = np.zeros_like(EN), np.zeros_like(EN), np.zeros_like(EN)
-    for p in range(2):
-        e, a0, a1, ac = propagation_coefficients(lam[p], beta[p], gam[p], [h], h)
-        E[p], C0[p], C1[p], CC[p] = e[0], a0[0], a1[0], ac[0]
-        if energy:
-            EN[p], A0n[p], A1n[p], ACn[p] = propagation_coefficients(lam[p], beta[p], gam[p], GT, h)
-    return E, C0, C1, CC, EN, A0n, A1n, ACn, GT, GW

@@ -29,10 +29,17 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
-from ..engine.kernel import ZENO_AMPLITUDE, OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, nominal_step
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1
+
+# output rows of a phase (linear functionals of the state), in this order
+OUT_THETA, OUT_THETA_DOT, OUT_ROOF, OUT_SHEAR, OUT_MO, OUT_POWER = range(6)
+
+ZENO_AMPLITUDE = 1e-12
+"""A podium's Zeno sequence of impacts ends (rest) at an impact whose rebound would
+rise less than this fraction of θ_ov (the velocity threshold is ``rest_velocity``)."""
+
 VVEL, RESTITUTION = 0, 1
 
 ZENO_FRACTION = 1e-6
@@ -41,7 +48,7 @@ ZENO_FRACTION = 1e-6
 rocking excursion to θ_ov). Below it the remaining impacts form a geometric sequence
 (ratio ``r``) whose rocking amplitudes are below ~1e-12 θ_ov. The sequence also ends at
 an impact whose rebound ``θ̇₊²/(2|θ̈₊|)`` would rise less than
-``integrator.ZENO_AMPLITUDE = 1e-12`` θ_ov (``rest_amplitude``): a superstructure can keep
+``ZENO_AMPLITUDE = 1e-12`` θ_ov (``rest_amplitude``): a superstructure can keep
 |θ̇₊| above the velocity threshold while it pushes θ straight back, and such bounces,
 far below the resolution of θ, would otherwise chatter on."""
 
@@ -136,7 +143,7 @@ class HybridSystem:
         self.rest_amplitude = ZENO_AMPLITUDE * self.overturning_angle
         self._eigen = None
         self._kernel = None
-        self._steps = {}
+        self.step_cache = {}      # nominal-step coefficients per step length (engine.coefficients)
 
     @property
     def state_size(self) -> int:
@@ -203,7 +210,8 @@ class HybridSystem:
             if cond[p] > CONDITION_LIMIT:
                 action = ("it is advanced by matrix exponentials instead (expm fallback)" if self.dense[p]
                           else "events may lose digits (propagation='eigen')")
-                notes.append(f"eigenbasis of the {name} phase is ill-conditioned (cond {cond[p]:.2e}); {action}")
+                notes.append(f"eigenbasis of the {name} phase is ill-conditioned (cond {cond[p]:.2e}); "
+                             f"{action}")
         return notes
 
     def kernel_arrays(self):
@@ -249,18 +257,6 @@ class HybridSystem:
             self._kernel = (lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
                             mo_rate_beta, sizes, Z[REST], Z[ROCK])
         return self._kernel
-
-    def nominal_step(self, h: float, energy: bool = True):
-        """Propagation coefficients of one step of length h [s], with the energy
-        quadrature nodes if ``energy`` (cached per h)."""
-        if (h, True) in self._steps:
-            return self._steps[(h, True)]
-        if (h, energy) not in self._steps:
-            lam, _, _, beta, gam_rock, *_ = self.kernel_arrays()
-            gam = np.zeros_like(beta)
-            gam[ROCK] = gam_rock
-            self._steps[(h, energy)] = nominal_step(lam, beta, gam, h, energy)
-        return self._steps[(h, energy)]
 
     def kinetic_energy(self, x) -> float:
         zd = x[self.modes + 1:]
