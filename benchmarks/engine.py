@@ -56,7 +56,7 @@ def main(argv=None):
         for label, k in (("surrogate", 1), ("full", s.building.stories)):
             hs = rf.HybridSystem(s, k)
             r = run_hybrid(hs, long, series=False, energy=False)
-            t = median_time(lambda: run_hybrid(hs, long, series=False, energy=False), args.repeats)
+            t = median_time(lambda hs=hs: run_hybrid(hs, long, series=False, energy=False), args.repeats)
             rows[(name, label)] = long.npts / t
             print(f"{name:22s} {label:10s} {long.npts / t:10.3g} {r.uplifts:8d} {r.impacts:8d}")
 
@@ -74,7 +74,8 @@ def main(argv=None):
             rec = rf.Record(rec0.time[:m], rec0.acceleration[:m])
             hs = rf.HybridSystem(s, b.stories)
             ours = run_hybrid(hs, rec, series=False, energy=False)
-            t_ours = median_time(lambda: run_hybrid(hs, rec, series=False, energy=False), args.repeats)
+            t_ours = median_time(lambda hs=hs, rec=rec: run_hybrid(hs, rec, series=False, energy=False),
+                                 args.repeats)
             t0 = time.perf_counter()
             ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, base_dict(s), rec.time,
                                      rec.acceleration, rest_velocity=hs.rest_velocity,
@@ -82,7 +83,8 @@ def main(argv=None):
             t_ref = time.perf_counter() - t0
             dth = abs(ours.theta_max - ref["theta_max"]) / ref["theta_max"]
             du = abs(ours.roof_displacement_max - ref["roof_displacement_max"]) / ref["roof_displacement_max"]
-            print(f"{name:22s} {rname:12s} {t_ours:12.4g} {t_ref:13.4g} {t_ref / t_ours:8.0f} {dth:15.1e} {du:15.1e}")
+            print(f"{name:22s} {rname:12s} {t_ours:12.4g} {t_ref:13.4g} {t_ref / t_ours:8.0f} "
+                  f"{dth:15.1e} {du:15.1e}")
     return rows
 
 

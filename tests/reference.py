@@ -328,7 +328,7 @@ def _hidden_crossing(sol, guards, extremum_times, t_start: float, t_stop: float)
                 if not safe:
                     continue
                 t_l = safe[0]
-            t_c = brentq(lambda tt: fn(tt, sol.sol(tt)), t_l, t_x,
+            t_c = brentq(lambda tt, fn=fn: fn(tt, sol.sol(tt)), t_l, t_x,
                          xtol=4 * np.finfo(float).eps, rtol=4 * np.finfo(float).eps)
             found.append((float(t_c), name, sol.sol(t_c)))
         if found:
@@ -468,7 +468,7 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
                 def up_right(tt, yy):  # M_o < -M_r -> rotation about the right pivot
                     return -model.overturning_moment(yy, ag(tt)) - model.M_r
 
-                def extremum(tt, yy, rhs=rhs):  # dM_o/dt: M_o is linear in (y, ag)
+                def extremum(tt, yy, rhs=rhs, slope=slope):  # dM_o/dt: M_o is linear in (y, ag)
                     return model.overturning_moment(rhs(tt, yy), slope)
 
                 guards = [(up_left, "uplift_left"), (up_right, "uplift_right")]

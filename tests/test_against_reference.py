@@ -144,4 +144,4 @@ def test_ill_conditioned_phase_falls_back_to_expm():
 
 def test_propagation_is_checked():
     with pytest.raises(rf.InputError, match="propagation"):
-        rf.HybridSystem(rf.load_system("section4-foundation"), 1, propagation="taylor").dense
+        _ = rf.HybridSystem(rf.load_system("section4-foundation"), 1, propagation="taylor").dense

@@ -5,9 +5,8 @@ from scipy import signal
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
-from rockflex.constants import G
-
 from conftest import nonuniform_custom
+from rockflex.constants import G
 
 
 def stiff_foundation(T1=0.004, aspect=4.0):
@@ -49,7 +48,7 @@ def test_vvel_impact_conserves_horizontal_kinetic_energy():
     rec = rf.ricker(0.6, 6.0, dt=0.005)
     resp = rf.simulate(f, rec, model="full")
     assert resp.impacts >= 2
-    ev_t, ev_x = resp._series[2], resp._series[3]
+    ev_x = resp._series[3]
     psi = b.modes.modal_vectors
     k = resp.modes
     lever = f.modal_lever

@@ -91,7 +91,7 @@ def test_a_million_samples_with_peaks_only():
     r = rf.simulate(s, rec, model="surrogate", series=False, energy=False)
     assert r.uplifts > 10 and np.isfinite(r.theta_max)
     with pytest.raises(rf.InputError, match="series"):
-        r.theta
+        _ = r.theta
 
 
 def test_superstructure_too_flexible_to_rock():

@@ -26,7 +26,8 @@ run — 10,000 examples of each test, one test per core, with hypothesis' statis
     done; wait
 
 ``ROCKFLEX_HYPOTHESIS_PROGRESS`` (optional) names a file that gets one line per example
-(start time, test, what was drawn), to follow a long run and find its slow examples. ``ROCKFLEX_HYPOTHESIS=medium`` runs
+(start time, test, what was drawn), to follow a long run and find its slow examples.
+``ROCKFLEX_HYPOTHESIS=medium`` runs
 ``ROCKFLEX_HYPOTHESIS_EXAMPLES`` examples (default 500).
 """
 import os

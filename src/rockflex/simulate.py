@@ -16,8 +16,8 @@ import numpy as np
 from .engine import coefficients
 from .engine import kernel as integrator
 from .errors import InputError
-from .model.hybrid import ROCK, HybridSystem
 from .model.ground_motion import Record
+from .model.hybrid import ROCK, HybridSystem
 from .model.rocking import RockingSystem
 
 MODELS = ("full", "surrogate")
@@ -252,7 +252,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
             t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock,
             hs.mo_ground, hs.resisting_moment, hs.overturning_angle, hs.modes, hs.impact,
             hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
-            series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, coefficients.GAUSS_NODES, coefficients.GAUSS_WEIGHTS)
+            series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, coefficients.GAUSS_NODES,
+            coefficients.GAUSS_WEIGHTS)
         if status == integrator.OK:
             break
         cap *= 4
@@ -272,5 +273,6 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     return Response(model=model, modes=hs.modes, theta_max=float(peaks[0]),
                     roof_displacement_max=float(peaks[1]), base_shear_max=float(peaks[2]),
                     overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[0]),
-                    impacts=int(counts[1]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]), energy_balance_error=err,
+                    impacts=int(counts[1]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]),
+                    energy_balance_error=err,
                     energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers)

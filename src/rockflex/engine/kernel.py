@@ -25,9 +25,8 @@ import numpy as np
 from numba import njit
 
 from ..model.first_order_hold import TINY
+from ..model.hybrid import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, ZENO_AMPLITUDE  # noqa: F401
 from .coefficients import ENERGY_PANEL_ANGLE
-from ..model.hybrid import (OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT,  # noqa: F401
-                            ZENO_AMPLITUDE)
 
 TIME_TOLERANCE = 1e-12
 """Events are located to this many seconds."""
@@ -182,7 +181,8 @@ def _guard_at(gk, tau, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_grou
 
 
 @njit(cache=True)
-def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work):
+def _locate(gk, lo, glo, hi, ghi, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r,
+            theta_ov, work):
     """Root of a guard bracketed by g(lo) ≤ 0 < g(hi): Newton's method on the exact
     solution, kept inside the bracket (bisection when a Newton step leaves it or
     converges slowly). Returns a time within TIME_TOLERANCE of the crossing at which the
@@ -251,7 +251,8 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, Zp, sgn, y0, uc, slop
         found = False
         for _ in range(60):
             t *= 0.5
-            gt = _guard_at(gk, t, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
+            gt = _guard_at(gk, t, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r,
+                           theta_ov, work)
             if gt < 0.0:
                 lo, glo, found = t, gt, True
                 break
@@ -288,7 +289,8 @@ def _first_crossing(gk, tau, g_end, fresh, lam, beta, gam, Zp, sgn, y0, uc, slop
     prev_t, prev_g = 0.0, g0
     for j in range(1, nsub):
         t = tau * j / nsub
-        gt = _guard_at(gk, t, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov, work)
+        gt = _guard_at(gk, t, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows, mo_ground, m_r, theta_ov,
+                       work)
         if gt > 0.0:
             return _locate(gk, prev_t, prev_g, t, gt, lam, beta, gam, Zp, sgn, y0, uc, slope, out_rows,
                            mo_ground, m_r, theta_ov, work)
@@ -358,7 +360,8 @@ def _to_modal(W, x, y):
 
 
 @njit(cache=True)
-def _energy_quadrature(lam, beta, gam, Zp, sgn, y0, tau, uc, slope, out_rows, Vvel, damp, nodes, weights, work):
+def _energy_quadrature(lam, beta, gam, Zp, sgn, y0, tau, uc, slope, out_rows, Vvel, damp, nodes, weights,
+                       work):
     """∫ input power, ∫ damping power and ∫ |input power| over (0, τ) by 4-point Gauss–Legendre on the
     exact solution, on panels short enough that the fastest mode turns by at most
     ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
@@ -477,7 +480,8 @@ def _hermite_may_cross(g0, r0, g1, r1, h):
 
 @njit(cache=True)
 def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, sizes,
-        Z_rest, Z_rock, mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat, damp,
+        Z_rest, Z_rock, mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat,
+        damp,
         h0, E, C0, C1, CC, EN, A0, A1, AC, GT, GW, store, energy,
         series, series_phase, ev_time, ev_kind, ev_pivot, ev_state, nodes, weights):
     """Integrate one record. Returns (status, n_events, n_samples_done, peaks(3),
@@ -555,7 +559,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 Zp = Z_rock if p == 1 else Z_rest
                 fastable = Zp.shape[0] == 0
                 E_p, C0_p, C1_p, CC_p = E[p, :m], C0[p, :m], C1[p, :m], CC[p, :m]
-                EN_p, A0_p, A1_p, AC_p, Vvel_p = EN[p, :, :m], A0[p, :, :m], A1[p, :, :m], AC[p, :, :m], V[p, nk:, :m]
+                EN_p, A0_p, A1_p, AC_p = EN[p, :, :m], A0[p, :, :m], A1[p, :, :m], AC[p, :, :m]
+                Vvel_p = V[p, nk:, :m]
                 mo_rate_p = mo_rate_row[0, :m]
             # ---- fast path: a whole nominal step that starts no phase ------------
             if tc == 0.0 and nominal and fastable and not fresh:
@@ -580,7 +585,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                                                                rows[OUT_ROOF], rows[OUT_SHEAR])
                     if (-sgn * th1 > 0.0 or sgn * th1 - theta_ov > 0.0
                             or _hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)
-                            or _hermite_may_cross(sgn * th_prev - theta_ov, sgn * thd_prev, sgn * th1 - theta_ov,
+                            or _hermite_may_cross(sgn * th_prev - theta_ov, sgn * thd_prev,
+                                                  sgn * th1 - theta_ov,
                                                   sgn * thd1, h)):
                         suspect = 1
                 if suspect < 0:
@@ -641,7 +647,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 _advance(lam_p, beta_p, gam, Zp, sgn, y, tau, uc, slope, ynew)
                 for gk in range(2, 4):
                     g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
-                    tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam_p, beta_p, gam, Zp, sgn, y, uc,
+                    tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam_p, beta_p, gam, Zp, sgn, y,
+                                         uc,
                                          slope, rows, mo_ground, m_r, theta_ov, work)
                     if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
                         t_ev, g_ev = tt, gk
