@@ -167,14 +167,14 @@ def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json o
 
 
 @app.command()
-def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name (a foundation)"),
+def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
              out: Path = typer.Option(..., "--out", help="the OpenSeesPy script to write (.py)"),
-             contact_damping: float = typer.Option(1.0, "--contact-damping", help="ζ of the contact dashpots (0: plain elastic-no-tension springs)"),
+             contact_damping: Optional[float] = typer.Option(None, "--contact-damping", help="ζ of the contact dashpots (default 1; 0: plain elastic-no-tension springs)"),
              contact_ratio: float = typer.Option(20.0, "--contact-ratio", help="contact stiffness as a multiple of the building's"),
              contact_stiffness: Optional[float] = typer.Option(None, "--contact-stiffness", help="contact stiffness [N/m] (overrides --contact-ratio)"),
              gravity: str = typer.Option("linearized", "--gravity", help="linearized (as rockflex) or p-delta"),
              damping: str = typer.Option("links", "--damping", help="links (rockflex's modal damping, exactly) or modal (OpenSees modalDamping)")):
-    """Export a building on a rocking foundation as a runnable OpenSeesPy script.
+    """Export a building on a rocking foundation or podium as a runnable OpenSeesPy script.
 
     `python model.py` prints the fixed-base periods as JSON; `python model.py --record FILE
     [--scale S] [--dt DT]` runs the time history (see docs/opensees.md)."""

@@ -5,6 +5,7 @@ from .export import (
     CONTACT_RATIO,
     DAMPING,
     GRAVITY,
+    PODIUM_CONTACT_DAMPING,
     export_opensees,
     model_script,
     opensees_model,
@@ -13,4 +14,4 @@ from .export import (
 )
 
 __all__ = ["export_opensees", "model_script", "opensees_model", "write_record", "run_model",
-           "GRAVITY", "DAMPING", "CONTACT_RATIO", "CONTACT_DAMPING"]
+           "GRAVITY", "DAMPING", "CONTACT_RATIO", "CONTACT_DAMPING", "PODIUM_CONTACT_DAMPING"]

@@ -1,79 +1,44 @@
-"""Export a building on a rocking foundation as a runnable OpenSeesPy script.
+"""Export a building on a rocking foundation or podium as a runnable OpenSeesPy script.
 
 :func:`export_opensees` writes a self-contained Python script (it needs only
 ``openseespy``, not rockflex) of the same system that rockflex integrates: the same
 floor masses, the same lateral stiffness ``k_s``, the same modal damping, a rigid
-foundation of half width B with the base mass ``m_b``, gravity, horizontal restraint of
-the base — and, where rockflex has a rigid ground, a perfectly plastic impact (VVEL) and
-an exact event-driven integrator, OpenSees has two vertical elastic-no-tension contact
-springs at the pivots (damped while in contact, by default) and Newmark's
-average-acceleration rule. ``docs/opensees.md``
-says what is the same, what is not, and what the differences amount to.
+foundation (half width B, base mass ``m_b``) or a podium (``N_c`` rigid columns of
+half height H and half width B, column mass ``m_c``, a rigid cap of mass ``m_b``),
+gravity, no sliding — and, where rockflex has a rigid ground and an impact map (VVEL for
+the foundation, Housner's restitution ``r`` for the podium) and an exact event-driven
+integrator, OpenSees has vertical elastic-no-tension contact springs (damped while in
+contact, by default) and Newmark's average-acceleration rule at a step chosen from the
+contact springs. ``docs/opensees.md`` says what is the same, what is not, and what the
+differences amount to.
 
 The script is ``script.py`` beside this module: a runnable, linted OpenSeesPy module
 (shipped holding an example system) that is read as text, never imported;
 :func:`model_script` replaces the lines between its two MODEL marker lines with the
-system's numbers.
+system's numbers. Its docstring describes the model node by node.
 
-The exported model (2D, ``ndm = 2``, ``ndf = 3``, SI units)
-------------------------------------------------------------
 Kinematics are rockflex's (small rotations, floors lumped on the centre line, an axially
 rigid superstructure; DESIGN.md §1): with ``x_i`` the absolute horizontal displacement of
-floor ``i``, θ the base rotation and ``y_b`` the vertical displacement of the base
-centre, the floor displacement relative to the base in the rotated frame is
-``u_i = x_i + h_i θ`` and every floor moves vertically with ``y_b``.
-
-* Base centre node at (0, 0): horizontal DOF fixed (no sliding); ``y_b`` carries the
-  vertical mass of everything, ``m_t = Σ m_i + m_b``; θ has no mass of its own. The
-  rocking inertia ``I_θ = Σ m_i (h_i² + B²) + m_b B²`` then comes from the masses
-  themselves: ``Σ m_i h_i²`` from the floors' horizontal masses, ``m_t B²`` from
-  ``y_b = ∓B θ`` while the base pivots.
-* Floor ``i``: a node at (0, h_i), horizontal mass ``m_i``, only ``x_i`` free.
-* Lateral stiffness ``k_s`` and damping ``c_s = m Φ diag(2ζω_n) Φᵀ m`` (rockflex's
-  modal damping, ζ in every fixed-base mode), exactly, for any building kind, by the
-  identity ``(x + hθ)ᵀ A (x + hθ) = Σ_i d_i (x_i + h_i θ)² + xᵀ P x`` with
-  ``d_i = (A h)_i / h_i`` and ``P = A − diag(d)``:
-  ``frame_links`` — one ``twoNodeLink`` from the base to each floor, shear with the shear
-  point at the base (``-shearDist 1``), which measures ``u_i`` (the base's rotation is its
-  lever), material ``Elastic(d^k_i, d^c_i)``; ``x_links`` — ``zeroLength`` springs and
-  dashpots between floors and to the ground (through "shadow" nodes at (0, 0) that copy
-  each floor's ``x``), ``P = Σ p_ij (e_i − e_j)(e_i − e_j)ᵀ + Σ p_i0 e_i e_iᵀ``. Some
-  entries are negative (legal in OpenSees); the assembled matrices are exactly ``k_s``
-  and ``c_s`` acting on ``u``, so a rigid rotation strains and damps nothing and the
-  rocking is undamped, as in rockflex (``damping="links"``). ``damping="modal"`` uses
-  OpenSees' ``modalDamping`` on the modes of the model at rest instead, which also damps
-  the rocking (docs/opensees.md).
-* Contact: under each pivot (±B, 0) a vertical elastic-no-tension spring of stiffness
-  ``k_c``: a ``twoNodeLink`` from a fixed ground node to the base centre with its shear
-  point at the pivot (``-shearDist 0``), so it measures ``y_b ± B θ`` (material ``ENT``,
-  or its mirror image for the right pivot). ``contact_damping`` ζ_c > 0 adds stiffness-
-  proportional damping on the last committed tangent of these springs — it acts only
-  while a spring is in contact, i.e. at impacts (ζ_c of the vertical contact mode
-  ``√(2 k_c / m_t)``); ζ_c ≈ 1 makes the impact perfectly plastic vertically, which is
-  what VVEL is.
-* Gravity: the load ``−m_t g`` on the base, applied statically before the record (it
-  gives the resisting moment ``m_t g B`` through the springs). The linearized overturning
-  term of rockflex (``−L_0^r g θ``) is a rotational spring of stiffness ``−L_0^r g``
-  under the base (``gravity="linearized"``, rockflex's model); or, with
-  ``gravity="p-delta"``, the geometric stiffness of the gravity loads story by story
-  (``−N_j/Δh_j`` on ``x_j − x_{j−1}``): the consistent linearization, which adds the story
-  P-Δ and the θ–u coupling that rockflex leaves out.
-* Analysis: Newmark average acceleration, Newton, ``NormUnbalance``; ``Transformation``
-  constraints. Peaks come from envelope recorders.
+floor ``i`` and θ the base (or column) rotation, the floor displacement relative to the
+base (or cap) is ``u_i = x_i + l_i θ``, ``l_i = h_i`` (foundation) or ``2H`` (podium: the
+cap translates with the column tops). ``k_s`` and ``c_s = m Φ diag(2ζω_n) Φᵀ m`` act on
+``u`` exactly, for any building kind, by the identity
+``(x + lθ)ᵀ A (x + lθ) = Σ_i d_i (x_i + l_i θ)² + xᵀ P x`` with ``d_i = (A l)_i / l_i``
+and ``P = A − diag(d)``: one ``twoNodeLink`` per floor measuring ``u_i`` (``frame_links``)
+and a network of ``zeroLength`` springs on ``x`` (``x_links``).
 
 Usage of the script::
 
     python model.py                              # fixed-base eigen analysis
     {"periods": [...]}
-    python model.py --record FILE [--scale S] [--dt DT] [--units g|m/s2] [--record-dt DT] [--duration T]
-    {"theta_max": ..., "roof_displacement_max": ..., "seconds": ..., ...}
+    python model.py --record FILE [--scale S] [--dt DT] [--converge TOL] [--units g|m/s2]
+                    [--record-dt DT] [--duration T]
+    {"theta_max": ..., "roof_displacement_max": ..., "dt": ..., "seconds": ..., ...}
 
-``--dt`` is the analysis time step (default: the record's); the record is linear between
-its samples, as in rockflex; ``--duration T`` analyses its first T seconds only.
-``theta_max`` is the peak |base rotation| [rad], ``roof_displacement_max`` the peak
-|top-floor displacement relative to the base, in the rotated frame| [m] (the definitions
-of :class:`rockflex.simulate.Response`), ``seconds`` the wall time of the transient
-analysis.
+``theta_max`` is the peak |base (column) rotation| [rad], ``roof_displacement_max`` the
+peak |top-floor displacement relative to the base (cap), in the rotated frame| [m] (the
+definitions of :class:`rockflex.simulate.Response`), ``dt`` the analysis step [s] and
+``seconds`` the wall time of the transient analysis.
 """
 from __future__ import annotations
 
@@ -91,10 +56,10 @@ from .. import validate
 from ..constants import G
 from ..errors import InputError
 from ..io.records import Record
-from ..model.rocking import Foundation, RockingSystem
+from ..model.rocking import Foundation, Podium, RockingSystem
 
 __all__ = ["export_opensees", "model_script", "opensees_model", "write_record", "run_model",
-           "GRAVITY", "DAMPING", "CONTACT_RATIO", "CONTACT_DAMPING"]
+           "GRAVITY", "DAMPING", "CONTACT_RATIO", "CONTACT_DAMPING", "PODIUM_CONTACT_DAMPING"]
 
 GRAVITY = ("linearized", "p-delta")
 """``gravity`` options: rockflex's linearized overturning term, or story-by-story P-Δ."""
@@ -106,6 +71,9 @@ DAMPING = ("links", "modal")
 CONTACT_DAMPING = 1.0
 """Default damping ratio of the vertical contact mode, acting only in contact: the
 impact is then (nearly) perfectly plastic vertically, as VVEL is (docs/opensees.md)."""
+
+PODIUM_CONTACT_DAMPING = 1.0
+"""Default contact damping ζ_c of a podium (docs/opensees.md §3)."""
 
 CONTACT_RATIO = 20.0
 """Default nominal frequency of rocking on the contact springs, as a multiple of the
@@ -122,13 +90,21 @@ _MODEL_BEGIN = "# --- MODEL: begin (export_opensees replaces the lines down to t
 _MODEL_END = "# --- MODEL: end ---"
 
 
-def _foundation(system) -> Foundation:
+def _rocking_system(system) -> RockingSystem:
     if not isinstance(system, RockingSystem):
         raise InputError("system", "must be a rockflex rocking system (see rockflex.load_system)")
-    if not isinstance(system, Foundation):
+    if not isinstance(system, (Foundation, Podium)):
         raise InputError("base.kind",
-                         f"the OpenSees export supports rocking foundations only, not a {system.kind}")
+                         f"the OpenSees export supports foundations and podiums, not a {system.kind}")
     return system
+
+
+def _vertical_chain_frequency(k: float, m_column: float, m_cap: float) -> float:
+    """Lowest frequency [rad/s] of ground –2k– columns (``m_column``) –2k– cap
+    (``m_cap``): the podium standing on its contact springs, vertically. Written so
+    that massless columns give ``√(k / m_cap)``."""
+    a, b, c = m_column * m_cap, (4.0 * m_cap + 2.0 * m_column) * k, 4.0 * k * k
+    return math.sqrt(2.0 * c / (b + math.sqrt(max(b * b - 4.0 * a * c, 0.0))))
 
 
 def _pairs(matrix: np.ndarray) -> dict[tuple[int, int], float]:
@@ -200,76 +176,109 @@ def _nonnegative(name: str, value) -> float:
 
 
 def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = None,
-                   contact_ratio: float = CONTACT_RATIO, contact_damping: float = CONTACT_DAMPING,
+                   contact_ratio: float = CONTACT_RATIO, contact_damping: float | None = None,
                    gravity: str = "linearized", damping: str = "links") -> dict:
     """The numbers of the exported model (what :func:`model_script` writes as ``MODEL``).
 
     Parameters
     ----------
-    system : a :class:`~rockflex.rocking.Foundation` (any building: shear, flexural,
-        frame or custom ``k_s``). A podium raises :class:`~rockflex.errors.InputError`.
-    contact_stiffness : stiffness of each of the two contact springs [N/m]; default from
-        ``contact_ratio``.
-    contact_ratio : nominal frequency of rocking on the springs over ω_1 (default
-        :data:`CONTACT_RATIO`): ``k_c = (Σ m_i h_i² (R ω_1)² + L_0^r g) / (2 B²)``.
-    contact_damping : ζ_c of the vertical contact mode ``√(2 k_c / m_t)``, acting only
-        while a spring is in contact (default :data:`CONTACT_DAMPING`; 0 is elastic
-        contact).
-    gravity : "linearized" (rockflex's ``−L_0^r g θ``) or "p-delta".
+    system : a :class:`~rockflex.rocking.Foundation` or a :class:`~rockflex.rocking.Podium`
+        (any building: shear, flexural, frame or custom ``k_s``).
+    contact_stiffness : stiffness of each contact spring [N/m] (foundation: one under
+        each pivot; podium: one at each corner, bottom and top, for all the columns
+        together); default from ``contact_ratio``.
+    contact_ratio : frequency of rocking on the springs over ω_1 (default
+        :data:`CONTACT_RATIO`): ``k_c = (I_h (R ω_1)² + K_θ) / (2 B²)`` (foundation,
+        ``I_h = Σ m_i h_i²``, ``K_θ = L_0^r g``) or ``/ (4 B²)`` (podium, with the springs
+        at both ends of the columns, ``I_h = N_c m_c (H² + R²/3) + 4 H² (m_b + Σ m_i)``,
+        ``K_θ = M_θ g H``).
+    contact_damping : ζ_c of the vertical contact mode, acting only while a spring is in
+        contact (default :data:`CONTACT_DAMPING` for a foundation,
+        :data:`PODIUM_CONTACT_DAMPING` for a podium; 0 is elastic contact).
+    gravity : "linearized" (rockflex's ``−K_θ θ``) or "p-delta".
     damping : "links" (rockflex's ``c_s``, exact) or "modal" (OpenSees ``modalDamping``).
 
     Returns
     -------
     dict of plain numbers, lists and strings (SI units), the ``MODEL`` of the script.
     """
-    s = _foundation(system)
+    s = _rocking_system(system)
     gravity = _option("gravity", gravity, GRAVITY)
     damping = _option("damping", damping, DAMPING)
-    b = s.building
-    m, h, B = b.mass, b.heights, s.half_width
-    w = b.modes.frequencies
+    is_podium = isinstance(s, Podium)
+    if contact_damping is None:
+        contact_damping = PODIUM_CONTACT_DAMPING if is_podium else CONTACT_DAMPING
     zc = _nonnegative("contact_damping", contact_damping)
+    b = s.building
+    m, h = b.mass, b.heights
+    w = b.modes.frequencies
+    K_theta = s.rocking_stiffness
+    if is_podium:
+        B, H, nc, mc, mb = s.column_half_width, s.column_half_height, s.columns, s.column_mass, s.cap_mass
+        I_h = nc * mc * (H**2 + s.R**2 / 3.0) + 4.0 * H**2 * (mb + b.total_mass)
+        springs_B2 = 4.0 * B**2            # rotational stiffness of the column per unit k_c
+    else:
+        B = s.half_width
+        I_h = float(m @ h**2)
+        springs_B2 = 2.0 * B**2
     if contact_stiffness is None:
         ratio = _nonnegative("contact_ratio", contact_ratio)
         if ratio <= 0.0:
             raise InputError("contact_ratio", f"must be positive, got {contact_ratio!r}")
-        kc = (float(m @ h**2) * (ratio * w[0]) ** 2 + s.L0 * G) / (2.0 * B**2)
+        kc = (I_h * (ratio * w[0]) ** 2 + K_theta) / springs_B2
     else:
         kc = _nonnegative("contact_stiffness", contact_stiffness)
         ratio = None
-    if 2.0 * kc * B**2 <= s.L0 * G:
+    if kc * springs_B2 <= K_theta:
+        need = "4 k_c B² > M_θ g H" if is_podium else "2 k_c B² > L_0 g"
         raise InputError("contact_stiffness", f"{kc:.6g} N/m is too soft: the base would be unstable on its "
-                         f"springs under gravity (need 2 k_c B² > L_0 g, "
-                         f"k_c > {s.L0 * G / (2 * B**2):.6g} N/m)")
+                         f"springs under gravity (need {need}, k_c > {K_theta / springs_B2:.6g} N/m)")
     pdelta = _p_delta(m, h) if gravity == "p-delta" else None
-    dk, pk = _rotated_frame_network(b.stiffness, h, pdelta)
+    if is_podium:
+        # u = x + 2H θ ι (the cap moves by −2H θ): the same split with the lever 2H for
+        # every floor; the story P-Δ is on the drifts relative to the cap, i.e. on u
+        lever = np.full(b.stories, 2.0 * H)
+        dk, pk = _rotated_frame_network(b.stiffness if pdelta is None else b.stiffness + pdelta, lever)
+    else:
+        lever = h
+        dk, pk = _rotated_frame_network(b.stiffness, h, pdelta)
     if damping == "links":
-        dc, pc = _rotated_frame_network(b.damping_matrix, h)
+        dc, pc = _rotated_frame_network(b.damping_matrix, lever)
     else:
         dc, pc = np.zeros_like(dk), {}
     frame_links = [[i + 1, float(dk[i]), float(dc[i])] for i in range(b.stories)
                    if dk[i] != 0.0 or dc[i] != 0.0]
     x_links = [[i, j, pk.get((i, j), 0.0), pc.get((i, j), 0.0)] for i, j in sorted(set(pk) | set(pc))]
-    mt = s.total_mass
+    head = {"description": "", "base": s.kind, "g": G, "mass": m.tolist(), "heights": h.tolist(),
+            "damping_ratio": b.damping}
+    if is_podium:
+        mt = b.total_mass + mb + nc * mc
+        vertical = _vertical_chain_frequency(kc, nc * mc, mb + b.total_mass)
+        head["description"] = (f"{b.kind} building, {b.stories} stories, T_1 = {b.modes.periods[0]:.6g} s, "
+                               f"zeta = {b.damping:g}, on a rocking podium of {nc} columns, "
+                               f"H = {H:.6g} m, B = {B:.6g} m, H/B = {s.aspect_ratio:.6g}")
+        base = {"half_width": B, "column_half_height": H, "columns": nc, "column_mass": mc, "cap_mass": mb,
+                "M_theta": s.M_theta, "restitution": s.restitution}
+    else:
+        mt = s.total_mass
+        vertical = math.sqrt(2.0 * kc / mt)
+        head["description"] = (f"{b.kind} building, {b.stories} stories, T_1 = {b.modes.periods[0]:.6g} s, "
+                               f"zeta = {b.damping:g}, on a rocking foundation, B = {B:.6g} m, "
+                               f"h*_1/B = {s.aspect_ratio:.6g}")
+        base = {"half_width": B, "base_mass": s.mass, "L0": s.L0}
     return {
-        "description": (f"{b.kind} building, {b.stories} stories, T_1 = {b.modes.periods[0]:.6g} s, "
-                        f"zeta = {b.damping:g}, on a rocking foundation, B = {B:.6g} m, "
-                        f"h*_1/B = {s.aspect_ratio:.6g}"),
-        "g": G,
-        "mass": m.tolist(),
-        "heights": h.tolist(),
-        "half_width": B,
-        "base_mass": s.mass,
-        "damping_ratio": b.damping,
+        **head,
+        **base,
         "frame_links": frame_links,
         "x_links": x_links,
         "contact_stiffness": kc,
         "contact_ratio": ratio,
         "contact_damping": zc,
-        "contact_frequency": math.sqrt(2.0 * kc / mt),
+        "contact_frequency": vertical,
+        "contact_rocking_frequency": math.sqrt((kc * springs_B2 - K_theta) / I_h),
         "gravity": gravity,
         "damping": damping,
-        "L0": s.L0,
+        "rocking_stiffness": K_theta,
         "total_mass": mt,
         "resisting_moment": s.resisting_moment,
         "overturning_angle": s.overturning_angle,
@@ -324,8 +333,8 @@ def export_opensees(system: RockingSystem, path, **options) -> Path:
 
     Parameters
     ----------
-    system : a :class:`~rockflex.rocking.Foundation` (any building kind); a podium
-        raises :class:`~rockflex.errors.InputError` (field ``base.kind``).
+    system : a :class:`~rockflex.rocking.Foundation` or :class:`~rockflex.rocking.Podium`
+        (any building kind)
     path : where to write the script (``.py``)
     **options : ``contact_stiffness`` [N/m], ``contact_ratio``, ``contact_damping``
         (ζ_c), ``gravity`` ("linearized" | "p-delta"), ``damping`` ("links" | "modal");
@@ -335,7 +344,8 @@ def export_opensees(system: RockingSystem, path, **options) -> Path:
     -------
     The path written. ``python PATH`` prints the fixed-base periods as JSON;
     ``python PATH --record FILE [--scale S] [--dt DT]`` runs the time history and prints
-    ``theta_max`` [rad], ``roof_displacement_max`` [m] and ``seconds`` as JSON.
+    ``theta_max`` [rad], ``roof_displacement_max`` [m], ``dt`` [s] and ``seconds`` as
+    JSON (the step is chosen from the contact springs unless ``--dt`` is given).
     """
     text = model_script(system, **options)      # validate before touching the file system
     path = Path(path)
@@ -360,7 +370,8 @@ def write_record(record: Record, path) -> Path:
 
 def run_model(script, record=None, *, scale: float = 1.0, dt: float | None = None,
               units: str = "g", record_dt: float | None = None, duration: float | None = None,
-              python: str | None = None, timeout: float | None = None) -> dict:
+              converge: float | None = None, python: str | None = None,
+              timeout: float | None = None) -> dict:
     """Run an exported script in a subprocess and return its JSON output.
 
     Parameters
@@ -368,7 +379,10 @@ def run_model(script, record=None, *, scale: float = 1.0, dt: float | None = Non
     script : path of the exported model
     record : record file (PEER ``.AT2``, or text: two columns time [s] / acceleration,
         or one column with ``record_dt``), or ``None`` for the fixed-base eigen analysis
-    scale : factor on the record;  dt : analysis time step [s] (default the record's)
+    scale : factor on the record;  dt : analysis time step [s] (default: the script's
+        automatic step, from the record's and the contact springs')
+    converge : halve the step until θ_max and the roof displacement change by less than
+        this (relative); the output then has ``converged`` and ``dt_history``
     units : "g" or "m/s2";  record_dt : time step of a one-column record [s]
     duration : analyse only the first ``duration`` seconds of the record
     python : interpreter (default this one);  timeout : [s]
@@ -388,6 +402,8 @@ def run_model(script, record=None, *, scale: float = 1.0, dt: float | None = Non
             cmd += ["--record-dt", repr(float(record_dt))]
         if duration is not None:
             cmd += ["--duration", repr(float(duration))]
+        if converge is not None:
+            cmd += ["--converge", repr(float(converge))]
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
     lines = [line for line in proc.stdout.splitlines() if line.startswith("{")]
