@@ -206,14 +206,15 @@ def test_converge_option_halves_until_converged(runs):
 # ------------------------------------------------------------------------------------
 # The default step under a near-field record: converged, and agreeing with rockflex
 
-# A 7-story flexural building (T_1 = 0.7 s, h*_1/B = 5) on a foundation and a 5-story
-# shear building (T_1 = 0.5 s) on a podium of story-high columns (H/B = 5), both under
-# the first 10 s of Northridge (Sylmar, NF10a; its peak response is within them).
+# A 7-story flexural building (T_1 = 0.7 s, h*_1/B = 5) on a foundation, Northridge as
+# recorded, and a 5-story shear building (T_1 = 1 s) on a podium of 6 m columns (H/B = 5),
+# Northridge x 0.465 (twice its uplift scale); the first 10 s of the record (Sylmar,
+# NF10a), which hold the peak responses.
 NEAR_FIELD = {
     "foundation": {"system": lambda: foundation("flexural", stories=7, period=0.7, aspect=5.0),
                    "record": "Northridge", "seconds": 10.0, "scale": 1.0, "agree": 0.02},
-    "podium": {"system": lambda: podium("shear", stories=5, period=0.5, aspect=5.0),
-               "record": "Northridge", "seconds": 10.0, "scale": 0.5, "agree": 0.10},
+    "podium": {"system": lambda: podium("shear", stories=5, period=1.0, aspect=5.0, half_height=3.0),
+               "record": "Northridge", "seconds": 10.0, "scale": 0.465, "agree": 0.10},
 }
 
 
@@ -450,7 +451,8 @@ def test_exported_script_is_the_shipped_script_with_its_model_block_filled():
     shipped = shipped_script()
     for s, options in ((foundation("flexural", stories=5), {}), (custom_foundation(), {"gravity": "p-delta"}),
                        (foundation("shear"), {"contact_stiffness": 5e9, "damping": "modal"}),
-                       (custom_podium(), {}), (podium("flexural"), {"gravity": "p-delta", "contact_damping": 0.5})):
+                       (custom_podium(), {}),
+                       (podium("flexural"), {"gravity": "p-delta", "contact_damping": 0.5})):
         text = model_script(s, **options)
         assert text.split(BEGIN)[0] == shipped.split(BEGIN)[0]
         assert text.split(END)[1] == shipped.split(END)[1]

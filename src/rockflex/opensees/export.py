@@ -72,8 +72,12 @@ CONTACT_DAMPING = 1.0
 """Default damping ratio of the vertical contact mode, acting only in contact: the
 impact is then (nearly) perfectly plastic vertically, as VVEL is (docs/opensees.md)."""
 
-PODIUM_CONTACT_DAMPING = 1.0
-"""Default contact damping ζ_c of a podium (docs/opensees.md §3)."""
+PODIUM_CONTACT_DAMPING = 0.1
+"""Default contact damping ζ_c of a podium. Housner's impact (rockflex's restitution r)
+loses the energy that goes into the contact springs' vibration when the new pivots
+close; a light damping removes it, and in free rocking the damped springs then give
+r_eff = 0.918 against rockflex's 0.918 (ζ_c = 1 gives 0.909: its dashpots also hold
+the old pivots back as they open). docs/opensees.md §3 has the measurements."""
 
 CONTACT_RATIO = 20.0
 """Default nominal frequency of rocking on the contact springs, as a multiple of the
