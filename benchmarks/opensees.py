@@ -1,43 +1,51 @@
-"""rockflex's full model against OpenSeesPy (a script, not a test).
+"""rockflex's full model against OpenSeesPy, on rocking foundations and podiums (a
+script, not a test).
 
-    python benchmarks/opensees.py                  # 8 buildings x 5 records + the studies (~10 min, 2 cores)
-    python benchmarks/opensees.py --quick          # 2 buildings x 2 records, no studies (~1 min)
+    python benchmarks/opensees.py                  # 8 foundations + 4 podiums x 5 records + the studies
+    python benchmarks/opensees.py --quick          # 1 foundation + 1 podium x 2 records, no studies (~2 min)
     python benchmarks/opensees.py --out fig.png --jobs 2 --json results.json
 
 What it runs
     Buildings: shear and flexural, 5 and 15 stories (T_1 = 0.1 N s, story height 3 m,
     floors of 1e5 kg, ζ = 5 %), on a rocking foundation with h*_1/B = 3 and 6 and a base
-    of one floor mass. Records: five FEMA P695 far-field components of five different
-    earthquakes (FF01a Northridge, FF06a Imperial Valley, FF14a Loma Prieta, FF17a
-    Superstition Hills, FF22a Friuli), cut 5 s after 95 % of their Arias intensity (both
-    programs get the same cut record). Each record is scaled, per building, to
-    ``--intensity`` (default 3) times the smallest scale at which rockflex's building
-    uplifts (bisection on rockflex's full model).
+    of one floor mass; and on a rocking podium of four story-high columns (2H = 3 m,
+    H/B = 5, cap of one floor mass, γ = 10; the paper's §3 and §5 podium). Records: five
+    FEMA P695 far-field components of five different earthquakes (FF01a Northridge,
+    FF06a Imperial Valley, FF14a Loma Prieta, FF17a Superstition Hills, FF22a Friuli),
+    cut 5 s after 95 % of their Arias intensity (both programs get the same cut record).
+    Each record is scaled, per building, to ``--intensity`` (default 3; podiums
+    ``--podium-intensity``, default 2) times the smallest scale at which rockflex's
+    building uplifts (bisection on rockflex's full model).
 
-    rockflex: ``rf.simulate(system, record, model="full", series=False)``, the compiled
-    engine loaded beforehand, best of ``--repeat`` runs.
-    OpenSees: the script of :func:`rockflex.opensees.export_opensees`, run as
-    ``python model.py --record FILE --scale S --dt DT``, the time step halved from the
-    record's until θ_max changes by less than 2 %; the reported value is the finer run's,
-    the reported wall time the coarser (converged) run's — the fairest time for OpenSees.
-    Two contact models: elastic ENT springs (the export's default) and the same springs
-    with damping ζ_c = 1 in contact (``contact_damping=1``), which makes the impact
-    perfectly plastic vertically, as VVEL is.
+    rockflex: ``rf.simulate(system, record, model="full", series=False, energy=False)``,
+    the compiled engine loaded beforehand.
+    OpenSees: the script of :func:`rockflex.opensees.export_opensees` at its own default
+    step (no ``--dt``: the contact-spring rule of the script); and, as the check that this
+    step is converged, the same script at half the step.
 
-Studies (not with --quick): contact stiffness (``contact_ratio`` 5…80), P-Δ
-(``gravity="p-delta"``), OpenSees' ``modalDamping`` instead of rockflex's damping, and
-the loss per impact in free rocking after a pulse (VVEL vs elastic vs damped contact).
+    Speed: both run side by side in this one process, case by case: rockflex's
+    ``simulate`` ``--repeat`` times, OpenSees' ``time_history`` (the exported script
+    loaded as a module) ``--repeat-opensees`` times; the medians are compared. OpenSees'
+    time is its transient analysis alone (``seconds``: no model building, gravity step or
+    record reading), rockflex's a whole ``simulate`` call.
+
+Studies (not with --quick): contact stiffness (``contact_ratio`` 5…80), contact damping,
+P-Δ (``gravity="p-delta"``), OpenSees' ``modalDamping`` instead of rockflex's damping,
+each with its step halved from the default until converged; and the loss per impact in
+free rocking after a pulse (foundation: VVEL vs elastic vs damped contact; podium:
+Housner's r vs the contact damping).
 
 Columns: θ_max and roof displacement of both, their ratios (OpenSees / rockflex), the
-converged step, wall times (rockflex: ``simulate`` with set-up; OpenSees: its transient
-analysis alone) and their ratio, rockflex's impacts, and ``N_min``: the smallest vertical
-reaction of rockflex's pivot over the weight, ``1 + (B/g) d²|θ|/dt²`` — negative where a
-no-tension contact would let the base lift off both pivots. For the cases that differ by
-more than 2 %, the time at which θ(t) of the two programs part.
+default step and the change of θ_max when it is halved, wall times and their ratio,
+rockflex's impacts, and (foundations) ``N_min``: the smallest vertical reaction of
+rockflex's pivot over the weight, ``1 + (B/g) d²|θ|/dt²`` — negative where a no-tension
+contact would let the base lift off both pivots. For the cases that differ by more than
+2 % (foundation) or 10 % (podium), the time at which θ(t) of the two programs part.
 
 Output: a table on stdout, the figure (``--out``, default benchmarks/out/opensees.png:
-θ_max rockflex vs OpenSees, both contact models, ±20 % band) and a JSON file of every
-number (``--json``, default beside the figure).
+θ_max and roof displacement, rockflex vs OpenSees, foundations and podiums), the θ(t)
+of the worst case (``<out>-worst.png``) and a JSON file of every number (``--json``,
+default beside the figure).
 """
 from __future__ import annotations
 
@@ -58,9 +66,9 @@ import rockflex as rf
 from rockflex.opensees import export_opensees, run_model, write_record
 
 RECORDS = ["FF01a", "FF06a", "FF14a", "FF17a", "FF22a"]
-TOLERANCE = 0.02          # time-step convergence of OpenSees' θ_max
+TOLERANCE = 0.02          # studies: time-step convergence of OpenSees' θ_max and roof displacement
 MAX_HALVINGS = 5
-AGREEMENT = 0.20          # the θ_max target
+AGREEMENT = {"foundation": 0.02, "podium": 0.10}     # the θ_max targets of the default run
 
 
 # --------------------------------------------------------------------------- inputs
@@ -70,12 +78,24 @@ def building_dict(kind: str, stories: int, aspect: float) -> dict:
             "base": {"kind": "foundation", "aspect_ratio": aspect, "mass": 1.0e5}}
 
 
+def podium_dict(kind: str, stories: int, aspect: float = 5.0, half_height: float = 1.5) -> dict:
+    """The paper's §3/§5 podium: four story-high columns (2H = 3 m), cap of one floor
+    mass, γ = 10."""
+    data = building_dict(kind, stories, 1.0)
+    data["base"] = {"kind": "podium", "columns": 4, "column_half_height": half_height, "aspect_ratio": aspect,
+                    "cap_mass": 1.0e5, "gamma": 10.0}
+    return data
+
+
 def buildings(quick: bool) -> list[tuple[str, dict]]:
     if quick:
-        grid = [("shear", 5, 6.0), ("flexural", 15, 3.0)]
+        grid = [("shear", 5, 6.0)]
+        podiums = [("shear", 5)]
     else:
         grid = [(k, n, a) for k in ("shear", "flexural") for n in (5, 15) for a in (3.0, 6.0)]
-    return [(f"{k} {n}st h/B={a:g}", building_dict(k, n, a)) for k, n, a in grid]
+        podiums = [(k, n) for k in ("shear", "flexural") for n in (5, 15)]
+    return ([(f"{k} {n}st h/B={a:g}", building_dict(k, n, a)) for k, n, a in grid]
+            + [(f"{k} {n}st podium H/B=5", podium_dict(k, n)) for k, n in podiums])
 
 
 def cut_record(name: str) -> rf.Record:
@@ -102,37 +122,40 @@ def uplift_scale(system, record, rel: float = 1e-3) -> float:
 
 
 def time_rockflex(system, record, scale, repeat, energy=False):
-    """rockflex's full model, best of ``repeat`` runs [s]; ``energy`` adds the energy
-    balance (a diagnostic OpenSees does not compute)."""
-    best, resp = math.inf, None
+    """rockflex's full model, ``repeat`` runs: (response, median [s], best [s]);
+    ``energy`` adds the energy balance (a diagnostic OpenSees does not compute)."""
+    times, resp = [], None
     for _ in range(repeat):
         t0 = time.perf_counter()
         resp = rf.simulate(system, record, model="full", scale=scale, series=False, energy=energy)
-        best = min(best, time.perf_counter() - t0)
-    return resp, best
+        times.append(time.perf_counter() - t0)
+    return resp, float(np.median(times)), min(times)
 
 
 def time_engine(system, record, scale, repeat):
     """rockflex's engine alone: ``run_hybrid`` on a prepared HybridSystem (what sweeps
-    do: the eigendecompositions of the phases are made once per system) [s]."""
+    do: the eigendecompositions of the phases are made once per system) [s], median."""
     from rockflex.simulate import run_hybrid
     hs = rf.HybridSystem(system, system.building.stories)
     hs.eigen()
     scaled = record.scaled(scale)
-    best = math.inf
+    times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         run_hybrid(hs, scaled, model="full", series=False, energy=False)
-        best = min(best, time.perf_counter() - t0)
-    return best
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
 
 
 def pivot_reaction(system, record, scale, series: bool = False):
-    """Smallest vertical reaction of the pivot while rockflex's building rocks, over its
+    """Smallest vertical reaction of the pivot while rockflex's foundation rocks, over its
     weight: ``N / (m_t g) = 1 + (B/g) d²|θ|/dt²`` (all masses rise by ``B|θ|``). rockflex's
     pivot is a hinge that can pull; a negative N is where a no-tension contact (OpenSees)
     lets the base lift off both pivots. Returns (min N/(m_t g), first time N < 0 or None)
-    and, with ``series``, the (times, N/(m_t g)) it was taken from."""
+    and, with ``series``, the (times, N/(m_t g)) it was taken from. (None, None) for a
+    podium."""
+    if system.kind != "foundation":
+        return (None, None, (np.zeros(0), np.zeros(0))) if series else (None, None)
     r = rf.simulate(system, record, model="full", scale=scale, series=True, energy=False)
     t, thd, piv = r.time, r.theta_dot, r.pivot
     dt = np.diff(t)
@@ -148,9 +171,42 @@ def pivot_reaction(system, record, scale, series: bool = False):
 
 
 # --------------------------------------------------------------------------- OpenSees
-def converge(script, record_file, scale, dt0, timeout=3600):
-    """Halve OpenSees' step from dt0 until θ_max and the roof displacement both change
-    by less than TOLERANCE (θ_max alone can agree by chance between two coarse steps)."""
+def load_script(path):
+    """An exported script as a module of this process (it imports openseespy; rockflex
+    itself never does this)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(f"opensees_model_{abs(hash(str(path)))}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def side_by_side(system, record, record_file, scale, script, repeat_rockflex, repeat_opensees):
+    """rockflex and OpenSees (at its default step) in this process, alternately; the
+    medians of their times [s] and OpenSees' last output."""
+    model = load_script(script)
+    times, accel = model.read_record(str(record_file))
+    rf_times, os_times, os_walls, out = [], [], [], None
+    resp = None
+    for i in range(max(repeat_rockflex, repeat_opensees)):
+        if i < repeat_rockflex:
+            t0 = time.perf_counter()
+            resp = rf.simulate(system, record, model="full", scale=scale, series=False, energy=False)
+            rf_times.append(time.perf_counter() - t0)
+        if i < repeat_opensees:
+            t0 = time.perf_counter()
+            out = model.time_history(times, accel, None, scale)
+            os_walls.append(time.perf_counter() - t0)
+            os_times.append(out["seconds"])
+    return resp, {"rockflex_seconds": float(np.median(rf_times)), "rockflex_best": min(rf_times),
+                  "opensees_seconds": float(np.median(os_times)),
+                  "opensees_wall_seconds": float(np.median(os_walls)), "opensees": out}
+
+
+def converge(script, record_file, scale, dt0=None, timeout=3600):
+    """Halve OpenSees' step from dt0 (default: the script's own) until θ_max and the roof
+    displacement both change by less than TOLERANCE (θ_max alone can agree by chance
+    between two coarse steps)."""
     runs = [run_model(script, record_file, scale=scale, dt=dt0, timeout=timeout)]
 
     def close(a, b, key):
@@ -167,6 +223,13 @@ def converge(script, record_file, scale, dt0, timeout=3600):
             "overturned": fine["overturned"], "failed": any(r["failed"] for r in runs),
             "runs": [{k: r[k] for k in ("dt", "theta_max", "roof_displacement_max", "seconds", "steps",
                                          "rescued_steps", "failed", "overturned", "uplifted")} for r in runs]}
+
+
+def half_step(script, record_file, scale, dt, timeout=3600):
+    """The default run's check: the same script at half its step."""
+    r = run_model(script, record_file, scale=scale, dt=dt / 2, timeout=timeout)
+    return {k: r[k] for k in ("dt", "theta_max", "roof_displacement_max", "seconds", "steps", "failed",
+                              "overturned", "uplifted")}
 
 
 def pool_map(fn, jobs: dict, workers: int) -> dict:
@@ -225,9 +288,9 @@ def _peaks(t, theta, count=10):
     return out
 
 
-def _series_peaks(script, record_file, scale):
-    """Peaks of θ(t) of an exported model at dt = 0.5 ms."""
-    t, th = opensees_series(script, record_file, scale, 0.0005)
+def _series_peaks(script, record_file, scale, dt=0.0005):
+    """Peaks of θ(t) of an exported model at the step ``dt`` (default 0.5 ms)."""
+    t, th = opensees_series(script, record_file, scale, dt)
     return {"theta_peaks": _peaks(t, th)}
 
 
@@ -263,13 +326,55 @@ print(json.dumps(series))
     return t, th
 
 
+def podium_free_rocking(folder: Path, workers: int) -> dict:
+    """Loss per impact of the podium: a stiff building (10-story shear, T_1 = 0.2 s) on
+    the paper's §4 podium (H = 10 m, H/B = 5, γ = η = 10; rockflex's r = 0.923), set
+    rocking by one cycle of a 1 s sine pulse at twice its uplift scale, then rocking
+    freely: the successive peaks of |θ| with rockflex's restitution and with OpenSees'
+    contact at several damping ratios, OpenSees at 1/20 of its vertical contact period
+    (the impacts resolved). r_eff from successive peaks θ_n of the linearized block:
+    θ_(n+1) (2 θ_ov − θ_(n+1)) = r² θ_n (2 θ_ov − θ_n)."""
+    from rockflex.opensees import opensees_model
+    data = podium_dict("shear", 10, 5.0, 10.0)
+    data["building"]["period"] = 0.2
+    data["base"].pop("cap_mass")
+    data["base"]["eta"] = 10.0
+    system = rf.system_from_dict(data)
+    pulse = rf.sine_pulse(1.0, 1.0, dt=0.001, duration=10.0)
+    scale = 2.0 * uplift_scale(system, pulse)
+    resp = rf.simulate(system, pulse, model="full", scale=scale, series=True)
+    rec_file = write_record(pulse, folder / "podium-pulse.txt")
+    tov = system.overturning_angle
+
+    def r_eff(peaks):
+        th = [p[1] for p in peaks if p[0] > 1.0 and p[1] > 0.02 * resp.theta_max][:8]
+        if len(th) < 2:
+            return None
+        pairs = zip(th, th[1:])
+        return float(np.mean([math.sqrt(b * (2 * tov - b) / (a * (2 * tov - a))) for a, b in pairs]))
+
+    out = {"system": "shear 10st T1=0.2s, podium H=10 m H/B=5 gamma=eta=10", "pulse": "sine, 1 s, 1 cycle",
+           "scale": scale, "restitution": system.restitution,
+           "rockflex": {"theta_peaks": _peaks(resp.time, resp.theta), "impacts": resp.impacts}}
+    jobs = {}
+    for zc in (0.05, 0.1, 0.3, 1.0):
+        opts = {"contact_damping": zc}
+        script = export_opensees(system, folder / f"podium-free-{zc:g}.py", **opts)
+        dt = 2 * math.pi / opensees_model(system, **opts)["contact_frequency"] / 20
+        jobs[f"zeta_c={zc:g}"] = (script, rec_file, scale, dt)
+    out.update(pool_map(_series_peaks, jobs, workers))
+    for k in ["rockflex", *jobs]:
+        out[k]["r_eff"] = r_eff(out[k]["theta_peaks"])
+    return out
+
+
 def divergence(case, threshold: float = 0.05) -> dict:
-    """θ(t) of both programs for one case (OpenSees at its finer converged step): the
-    first time they differ by more than ``threshold`` θ_max, and rockflex's last impact
-    before it (and the uplift that followed that impact)."""
+    """θ(t) of both programs for one case (OpenSees at its default step): the first time
+    they differ by more than ``threshold`` θ_max, and rockflex's last impact before it
+    (and the uplift that followed that impact)."""
     system, record = case["_system"], case["_rec"]
-    dt = case["opensees_default"]["runs"][-1]["dt"]
-    t, th = opensees_series(case["_scripts"]["default"], case["_record"], case["scale"], dt)
+    dt = case["opensees"]["dt"]
+    t, th = opensees_series(case["_script"], case["_record"], case["scale"], dt)
     resp = rf.simulate(system, record, model="full", scale=case["scale"], series=True, energy=False)
     theta_os = -np.interp(resp.time, t, th)          # OpenSees θ is counter-clockwise positive
     gap = np.abs(theta_os - resp.theta)
@@ -295,9 +400,10 @@ def worst_case_figure(case, diverged: dict, path: Path):
     import matplotlib.pyplot as plt
     resp = diverged["_resp"]
     fig, ax = plt.subplots(figsize=(11, 4))
-    ax.plot(resp.time, resp.theta, "k-", lw=1.2, label="rockflex full model (VVEL)")
+    impact = "VVEL" if case["base"] == "foundation" else "restitution r"
+    ax.plot(resp.time, resp.theta, "k-", lw=1.2, label=f"rockflex full model ({impact})")
     ax.plot(diverged["_t"], diverged["_theta"], "C0--", lw=1.0,
-            label=f"OpenSees, damped contact (default), dt = {diverged['dt']:g} s")
+            label=f"OpenSees, default contact and step, dt = {diverged['dt']:.3g} s")
     for e in resp.events:
         if e.kind == "impact":
             ax.axvline(e.time, color="C3", lw=0.5, alpha=0.6)
@@ -310,7 +416,7 @@ def worst_case_figure(case, diverged: dict, path: Path):
     busy = resp.time[np.abs(resp.theta) > 0]
     if busy.size:
         ax.set_xlim(max(0.0, busy[0] - 1.0), min(resp.time[-1], busy[-1] + 1.0))
-    ratio = case["opensees_default"]["theta_max"] / case["rockflex"]["theta_max"]
+    ratio = case["opensees"]["theta_max"] / case["rockflex"]["theta_max"]
     ax.set_title(f"{case['building']}, {case['record']} x {case['scale']:.2f}: θ_max ratio {ratio:.3f} "
                  "(thin red lines: rockflex's impacts)", fontsize=10)
     ax.set_xlabel("t [s]")
@@ -323,14 +429,23 @@ def worst_case_figure(case, diverged: dict, path: Path):
 
 
 # --------------------------------------------------------------------------- main
+def ratio(case, key):
+    return case["opensees"][key] / case["rockflex"][key]
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--quick", action="store_true", help="2 buildings x 2 records, no studies")
+    p.add_argument("--quick", action="store_true", help="1 foundation + 1 podium x 2 records, no studies")
     p.add_argument("--out", default="benchmarks/out/opensees.png", help="figure (PNG)")
     p.add_argument("--json", default=None, help="results (default: the figure's path with .json)")
     p.add_argument("--jobs", type=int, default=2, help="OpenSees runs at a time (default 2)")
-    p.add_argument("--intensity", type=float, default=3.0, help="record scale / uplift scale (default 3)")
-    p.add_argument("--repeat", type=int, default=5, help="rockflex timing: best of (default 5)")
+    p.add_argument("--intensity", type=float, default=3.0,
+                   help="record scale / uplift scale, foundations (default 3)")
+    p.add_argument("--podium-intensity", type=float, default=2.0,
+                   help="record scale / uplift scale, podiums (default 2)")
+    p.add_argument("--repeat", type=int, default=5, help="rockflex runs per case, median (default 5)")
+    p.add_argument("--repeat-opensees", type=int, default=3,
+                   help="OpenSees runs per case, median (default 3)")
     p.add_argument("--no-studies", action="store_true", help="skip the studies")
     args = p.parse_args(argv)
     warnings.simplefilter("ignore")
@@ -343,7 +458,6 @@ def main(argv=None):
     names = RECORDS[:2] if args.quick else RECORDS
     records = {name: cut_record(name) for name in names}
     record_files = {name: write_record(rec, folder / f"{name}.txt") for name, rec in records.items()}
-    elastic_records = [] if args.quick else names[:2]
     systems = buildings(args.quick)
     # warm the compiled engine (one-time costs are not what we measure)
     rf.simulate(rf.system_from_dict(systems[0][1]), records[names[0]], model="full", series=False)
@@ -352,48 +466,53 @@ def main(argv=None):
     for label, data in systems:
         system = rf.system_from_dict(data)
         stem = label.replace(" ", "_").replace("/", "")
-        scripts = {"default": export_opensees(system, folder / f"{stem}.py"),
-                   "elastic": export_opensees(system, folder / f"{stem}-elastic.py", contact_damping=0.0)}
+        script = export_opensees(system, folder / f"{stem}.py")
+        intensity = args.intensity if system.kind == "foundation" else args.podium_intensity
         for name, rec in records.items():
-            scale = args.intensity * uplift_scale(system, rec)
-            resp, seconds = time_rockflex(system, rec, scale, args.repeat, energy=False)
-            _, seconds_energy = time_rockflex(system, rec, scale, max(1, args.repeat // 2), energy=True)
-            seconds_engine = time_engine(system, rec, scale, args.repeat)
+            scale = intensity * uplift_scale(system, rec)
             n_min, tensile = pivot_reaction(system, rec, scale)
-            cases.append({"building": label, "record": name, "scale": scale,
-                          "stories": system.building.stories,
-                          "theta_overturning": system.overturning_angle,
-                          "rockflex": {"theta_max": resp.theta_max,
-                                       "roof_displacement_max": resp.roof_displacement_max,
-                                       "seconds": seconds, "seconds_with_energy": seconds_energy,
-                                       "seconds_engine": seconds_engine, "pivot_reaction_min": n_min,
-                                       "pivot_tensile_at": tensile,
-                                       "uplifts": resp.uplifts, "impacts": resp.impacts,
-                                       "overturned": resp.overturned},
-                          "_scripts": scripts, "_record": record_files[name], "_dt": rec.dt,
-                          "_system": system, "_rec": rec})
-    print(f"rockflex done ({len(cases)} cases) in {time.perf_counter() - started:.0f} s; OpenSees ...",
-          flush=True)
+            cases.append({"building": label, "base": system.kind, "record": name, "scale": scale,
+                          "stories": system.building.stories, "theta_overturning": system.overturning_angle,
+                          "rockflex": {"pivot_reaction_min": n_min, "pivot_tensile_at": tensile},
+                          "_script": script, "_record": record_files[name], "_system": system, "_rec": rec})
+    print(f"{len(cases)} cases set up in {time.perf_counter() - started:.0f} s; side by side ...", flush=True)
 
-    jobs = {}
-    for i, c in enumerate(cases):
-        for v in ("default", "elastic"):
-            if v == "default" or c["record"] in elastic_records:
-                jobs[(i, v)] = (c["_scripts"][v], c["_record"], c["scale"], c["_dt"])
-    order = sorted(jobs, key=lambda key: -cases[key[0]]["stories"] * (2 if key[1] == "elastic" else 1))
-    results = pool_map(converge, {key: jobs[key] for key in order}, args.jobs)
-    for (i, v), r in results.items():
-        cases[i][f"opensees_{v}"] = r
-    print(f"OpenSees done in {time.perf_counter() - started:.0f} s", flush=True)
-    # where OpenSees and rockflex differ by more than 2 %: when do the histories part?
-    outliers = [i for i, c in enumerate(cases)
-                if abs(c["opensees_default"]["theta_max"] / c["rockflex"]["theta_max"] - 1) > 0.02]
+    # rockflex and OpenSees' default run, side by side in this process (one case at a time)
+    for c in cases:
+        resp, timing = side_by_side(c["_system"], c["_rec"], c["_record"], c["scale"], c["_script"],
+                                    args.repeat, args.repeat_opensees)
+        _, seconds_energy, _ = time_rockflex(c["_system"], c["_rec"], c["scale"], max(1, args.repeat // 2),
+                                             energy=True)
+        c["rockflex"] |= {"theta_max": resp.theta_max, "roof_displacement_max": resp.roof_displacement_max,
+                          "seconds": timing["rockflex_seconds"], "seconds_best": timing["rockflex_best"],
+                          "seconds_with_energy": seconds_energy,
+                          "seconds_engine": time_engine(c["_system"], c["_rec"], c["scale"], args.repeat),
+                          "uplifts": resp.uplifts, "impacts": resp.impacts, "overturned": resp.overturned}
+        o = timing["opensees"]
+        c["opensees"] = {k: o[k] for k in ("theta_max", "roof_displacement_max", "dt", "steps", "overturned",
+                                           "uplifted", "failed", "rescued_steps")}
+        c["opensees"] |= {"seconds": timing["opensees_seconds"],
+                          "wall_seconds": timing["opensees_wall_seconds"]}
+        print(f"  {c['building']:<26} {c['record']}: θ ratio {ratio(c, 'theta_max'):.3f}, "
+              f"speed ratio {c['opensees']['seconds'] / c['rockflex']['seconds']:.0f}", flush=True)
+    print(f"side by side done in {time.perf_counter() - started:.0f} s; half steps ...", flush=True)
+
+    # the default step's check: half of it (subprocesses, --jobs at a time)
+    jobs = {i: (c["_script"], c["_record"], c["scale"], c["opensees"]["dt"]) for i, c in enumerate(cases)}
+    order = sorted(jobs, key=lambda i: -cases[i]["opensees"]["seconds"])
+    for i, r in pool_map(half_step, {i: jobs[i] for i in order}, args.jobs).items():
+        d = cases[i]["opensees"]
+        cases[i]["opensees_half_step"] = r
+        d["half_step_change"] = r["theta_max"] / d["theta_max"] - 1.0
+        d["half_step_roof_change"] = r["roof_displacement_max"] / d["roof_displacement_max"] - 1.0
+    print(f"half steps done in {time.perf_counter() - started:.0f} s", flush=True)
+
+    # where OpenSees and rockflex differ by more than their target: when do the histories part?
+    outliers = [i for i, c in enumerate(cases) if abs(ratio(c, "theta_max") - 1) > AGREEMENT[c["base"]]]
     parted = pool_map(lambda i: divergence(cases[i]), {i: (i,) for i in outliers}, args.jobs)
     for i, d in parted.items():
         cases[i]["divergence"] = {k: v for k, v in d.items() if not k.startswith("_")}
-    worst = max(range(len(cases)),
-                key=lambda i: abs(cases[i]["opensees_default"]["theta_max"]
-                                  / cases[i]["rockflex"]["theta_max"] - 1))
+    worst = max(range(len(cases)), key=lambda i: abs(ratio(cases[i], "theta_max") - 1))
     worst_png = out_png.with_name(out_png.stem + "-worst" + out_png.suffix)
     worst_case_figure(cases[worst], parted.get(worst) or divergence(cases[worst]), worst_png)
     print(f"divergence checks done in {time.perf_counter() - started:.0f} s", flush=True)
@@ -404,15 +523,17 @@ def main(argv=None):
         print(f"studies done in {time.perf_counter() - started:.0f} s", flush=True)
 
     for c in cases:
-        for k in ("_scripts", "_record", "_dt", "_system", "_rec"):
+        for k in ("_script", "_record", "_system", "_rec"):
             c.pop(k)
     summary = summarize(cases)
     report(cases, summary, studies)
     figure(cases, out_png)
     doc = {"cases": cases, "summary": summary, "studies": studies,
-           "settings": {"records": names, "elastic_records": elastic_records, "intensity": args.intensity,
-                        "tolerance": TOLERANCE, "jobs": args.jobs, "openseespy": _openseespy_version(),
-                        "cpus": os.cpu_count(), "wall_seconds": time.perf_counter() - started}}
+           "settings": {"records": names, "intensity": args.intensity,
+                        "podium_intensity": args.podium_intensity, "repeat": args.repeat,
+                        "repeat_opensees": args.repeat_opensees, "tolerance_studies": TOLERANCE,
+                        "jobs": args.jobs, "openseespy": _openseespy_version(), "cpus": os.cpu_count(),
+                        "wall_seconds": time.perf_counter() - started}}
     out_json.write_text(json.dumps(doc, indent=1, default=float))
     print(f"figures: {out_png}, {worst_png}   numbers: {out_json}   "
           f"total {time.perf_counter() - started:.0f} s")
@@ -441,7 +562,8 @@ STUDY_VARIANTS = {
 
 def run_studies(folder: Path, records: dict, workers: int, intensity: float) -> dict:
     """One building (10-story shear, h*_1/B = 6), two records, the export's options
-    varied one at a time; and the free-rocking loss per impact."""
+    varied one at a time, each halved from its default step until converged; and the
+    free-rocking loss per impact, foundation and podium."""
     label, data = "shear 10st h/B=6", building_dict("shear", 10, 6.0)
     system = rf.system_from_dict(data)
     names = ["FF01a", "FF14a"]
@@ -457,85 +579,89 @@ def run_studies(folder: Path, records: dict, workers: int, intensity: float) -> 
                                                      "roof_displacement_max": resp.roof_displacement_max,
                                                      "impacts": resp.impacts}}
         for v, sc in scripts.items():
-            jobs[(name, v)] = (sc, rfile, scale, rec.dt)
+            jobs[(name, v)] = (sc, rfile, scale)
     res = pool_map(converge, jobs, workers)
     for (name, v), r in res.items():
         cases[name][v] = r
     return {"building": label, "variants": STUDY_VARIANTS, "cases": cases,
-            "free_rocking": free_rocking(folder, workers)}
+            "free_rocking": free_rocking(folder, workers),
+            "podium_free_rocking": podium_free_rocking(folder, workers)}
 
 
 def summarize(cases) -> dict:
     out = {}
-    for v in ("default", "elastic"):
-        sel = [c for c in cases if f"opensees_{v}" in c]
+    for base in ("foundation", "podium"):
+        sel = [c for c in cases if c["base"] == base]
         if not sel:
             continue
-        th = np.array([c[f"opensees_{v}"]["theta_max"] / c["rockflex"]["theta_max"] for c in sel])
-        roof = np.array([c[f"opensees_{v}"]["roof_displacement_max"] / c["rockflex"]["roof_displacement_max"]
-                         for c in sel])
-        speed = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds"] for c in sel])
-        speed_e = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds_with_energy"]
-                            for c in sel])
-        speed_g = np.array([c[f"opensees_{v}"]["seconds"] / c["rockflex"]["seconds_engine"] for c in sel])
-        tensile = np.array([c["rockflex"]["pivot_tensile_at"] is not None for c in sel])
-        out[v] = {"cases": len(sel), "converged": int(sum(c[f"opensees_{v}"]["converged"] for c in sel)),
-                  "theta_ratios": th.tolist(),
-                  "theta_ratio_min": th.min(), "theta_ratio_max": th.max(),
-                  "theta_ratio_median": float(np.median(th)),
-                  "theta_within_20pct": int(np.sum(np.abs(th - 1) <= AGREEMENT)),
-                  "theta_within_2pct": int(np.sum(np.abs(th - 1) <= 0.02)),
-                  "roof_ratio_min": roof.min(), "roof_ratio_max": roof.max(),
-                  "roof_ratio_median": float(np.median(roof)),
-                  "speedup_min": speed.min(), "speedup_median": float(np.median(speed)),
-                  "speedup_max": speed.max(),
-                  "speedup_with_energy_min": speed_e.min(),
-                  "speedup_with_energy_median": float(np.median(speed_e)),
-                  "speedup_engine_min": speed_g.min(), "speedup_engine_median": float(np.median(speed_g)),
-                  "pivot_tensile_cases": int(tensile.sum()),
+        th = np.array([ratio(c, "theta_max") for c in sel])
+        roof = np.array([ratio(c, "roof_displacement_max") for c in sel])
+        half = np.array([abs(c["opensees"]["half_step_change"]) for c in sel])
+        speed = np.array([c["opensees"]["seconds"] / c["rockflex"]["seconds"] for c in sel])
+        speed_e = np.array([c["opensees"]["seconds"] / c["rockflex"]["seconds_with_energy"] for c in sel])
+        speed_g = np.array([c["opensees"]["seconds"] / c["rockflex"]["seconds_engine"] for c in sel])
+        dts = np.array([c["opensees"]["dt"] for c in sel])
+        target = AGREEMENT[base]
+        s = {"cases": len(sel), "target": target, "theta_ratios": th.tolist(),
+             "theta_ratio_min": th.min(), "theta_ratio_max": th.max(),
+             "theta_ratio_median": float(np.median(th)),
+             "theta_within_target": int(np.sum(np.abs(th - 1) <= target)),
+             "theta_within_2pct": int(np.sum(np.abs(th - 1) <= 0.02)),
+             "theta_within_10pct": int(np.sum(np.abs(th - 1) <= 0.10)),
+             "roof_ratio_min": roof.min(), "roof_ratio_max": roof.max(),
+             "roof_ratio_median": float(np.median(roof)),
+             "half_step_change_max": half.max(), "half_step_change_median": float(np.median(half)),
+             "half_step_within_1pct": int(np.sum(half < 0.01)),
+             "dt_min": dts.min(), "dt_max": dts.max(),
+             "overturned_rockflex": int(sum(c["rockflex"]["overturned"] for c in sel)),
+             "overturned_opensees": int(sum(c["opensees"]["overturned"] for c in sel)),
+             "speedup_min": speed.min(), "speedup_median": float(np.median(speed)),
+             "speedup_max": speed.max(),
+             "speedup_with_energy_median": float(np.median(speed_e)),
+             "speedup_engine_median": float(np.median(speed_g))}
+        if base == "foundation":
+            tensile = np.array([c["rockflex"]["pivot_tensile_at"] is not None for c in sel])
+            s |= {"pivot_tensile_cases": int(tensile.sum()),
                   "theta_within_2pct_compressive_pivot": int(np.sum((np.abs(th - 1) <= 0.02) & ~tensile)),
-                  "theta_within_2pct_tensile_pivot": int(np.sum((np.abs(th - 1) <= 0.02) & tensile)),
                   "theta_worst_compressive_pivot": (float(np.max(np.abs(th[~tensile] - 1)))
                                                     if (~tensile).any() else None)}
+        out[base] = s
     return out
 
 
 def report(cases, summary, studies):
-    head = (f"{'building':<22} {'rec':<6} {'scale':>6} {'θ rockflex':>10} {'θ OpenSees':>10} {'ratio':>6} "
-            f"{'elastic':>7} {'roof rf':>8} {'ratio':>6} {'dt OS':>8} {'t rf ms':>8} {'t OS s':>7} "
-            f"{'speedup':>8} {'impacts':>7} {'N_min':>6}")
+    head = (f"{'building':<26} {'rec':<6} {'scale':>6} {'θ rockflex':>10} {'θ OpenSees':>10} {'ratio':>6} "
+            f"{'roof rf':>8} {'ratio':>6} {'dt OS':>8} {'dt/2 Δθ':>8} {'t rf ms':>8} {'t OS s':>7} "
+            f"{'speed':>6} {'impacts':>7} {'N_min':>6}")
     print(head)
     print("-" * len(head))
     for c in cases:
-        r, d = c["rockflex"], c["opensees_default"]
-        e = c.get("opensees_elastic")
-        el = f"{e['theta_max'] / r['theta_max']:7.3f}" if e else f"{'':7}"
-        flag = "" if d["converged"] and (e is None or e["converged"]) else "  (dt not converged)"
-        print(f"{c['building']:<22} {c['record']:<6} {c['scale']:6.2f} {r['theta_max']:10.3e} "
-              f"{d['theta_max']:10.3e} {d['theta_max'] / r['theta_max']:6.3f} {el} "
-              f"{r['roof_displacement_max']:8.4f} "
-              f"{d['roof_displacement_max'] / r['roof_displacement_max']:6.3f} {d['dt']:8.2e} "
-              f"{1e3 * r['seconds']:8.2f} {d['seconds']:7.2f} {d['seconds'] / r['seconds']:8.0f} "
+        r, d = c["rockflex"], c["opensees"]
+        flag = "  (overturned)" if r["overturned"] or d["overturned"] else ""
+        print(f"{c['building']:<26} {c['record']:<6} {c['scale']:6.2f} {r['theta_max']:10.3e} "
+              f"{d['theta_max']:10.3e} {ratio(c, 'theta_max'):6.3f} {r['roof_displacement_max']:8.4f} "
+              f"{ratio(c, 'roof_displacement_max'):6.3f} {d['dt']:8.2e} {100 * d['half_step_change']:+7.2f}% "
+              f"{1e3 * r['seconds']:8.2f} {d['seconds']:7.2f} {d['seconds'] / r['seconds']:6.0f} "
               f"{r['impacts']:7d} "
               + (f"{r['pivot_reaction_min']:6.2f}" if r["pivot_reaction_min"] is not None else f"{'':6}")
               + flag)
-    for v, s in summary.items():
-        print(f"OpenSees {v:<8} ({s['cases']} cases, {s['converged']} converged): θ ratio "
+    for base, s in summary.items():
+        print(f"{base} ({s['cases']} cases), OpenSees at its default step: θ ratio "
               f"{s['theta_ratio_min']:.3f}–{s['theta_ratio_max']:.3f} (median {s['theta_ratio_median']:.3f}; "
-              f"{s['theta_within_2pct']} within 2 %, {s['theta_within_20pct']} within 20 %); roof ratio "
-              f"{s['roof_ratio_min']:.3f}–{s['roof_ratio_max']:.3f}; speed-up {s['speedup_min']:.0f}–"
-              f"{s['speedup_max']:.0f} (median {s['speedup_median']:.0f}; with rockflex's energy balance "
-              f"{s['speedup_with_energy_min']:.0f}, median {s['speedup_with_energy_median']:.0f}; "
-              f"rockflex's engine "
-              f"alone {s['speedup_engine_min']:.0f}, median {s['speedup_engine_median']:.0f})")
-        print(f"    {s['pivot_tensile_cases']} cases where rockflex's pivot reaction turns tensile "
-              f"(N_min < 0); within 2 %: {s['theta_within_2pct_compressive_pivot']} of "
-              f"{s['cases'] - s['pivot_tensile_cases']} "
-              f"with N > 0, {s['theta_within_2pct_tensile_pivot']} of {s['pivot_tensile_cases']} with N < 0; "
-              f"worst with N > 0: {s['theta_worst_compressive_pivot']:.3f}")
+              f"{s['theta_within_2pct']} within 2 %, {s['theta_within_10pct']} within 10 %); roof ratio "
+              f"{s['roof_ratio_min']:.3f}–{s['roof_ratio_max']:.3f} (median {s['roof_ratio_median']:.3f}); "
+              f"default step {s['dt_min']:.2e}–{s['dt_max']:.2e} s, halving it changes θ_max by at most "
+              f"{100 * s['half_step_change_max']:.2f} % ({s['half_step_within_1pct']} cases < 1 %); "
+              f"speed ratio OpenSees/rockflex {s['speedup_min']:.0f}–{s['speedup_max']:.0f} "
+              f"(median {s['speedup_median']:.0f}; with rockflex's energy balance "
+              f"{s['speedup_with_energy_median']:.0f}; "
+              f"rockflex's engine alone {s['speedup_engine_median']:.0f})")
+        if base == "foundation" and s["theta_worst_compressive_pivot"] is not None:
+            print(f"    {s['pivot_tensile_cases']} cases where rockflex's pivot reaction turns tensile "
+                  f"(N_min < 0); worst with N > 0: {s['theta_worst_compressive_pivot']:.3f}")
     parted = [c for c in cases if "divergence" in c]
     if parted:
-        print("\nCases differing by more than 2 %: where θ(t) of the two programs part (by 5 % of θ_max)")
+        print("\nCases beyond their target: where θ(t) of the two programs part (by 5 % of θ_max)")
         for c in parted:
             d = c["divergence"]
             if d.get("time") is None:
@@ -570,9 +696,16 @@ def report(cases, summary, studies):
               "successive peaks of |θ| [rad] at [s]; mean ratio of successive peaks")
         for k in ("rockflex", "elastic", "damped"):
             peaks = fr[k]["theta_peaks"]
-            ratio = fr[k]["decay_per_half_cycle"]
-            print(f"  {k:<9} {ratio if ratio is None else round(ratio, 4)}  "
+            r = fr[k]["decay_per_half_cycle"]
+            print(f"  {k:<9} {r if r is None else round(r, 4)}  "
                   + "  ".join(f"{p[1]:.2e}@{p[0]:.2f}" for p in peaks))
+        fp = studies["podium_free_rocking"]
+        print(f"\nPodium free rocking ({fp['system']}, r = {fp['restitution']:.4f}): effective restitution "
+              "from successive peaks")
+        for k, v in fp.items():
+            if isinstance(v, dict) and "r_eff" in v:
+                print(f"  {k:<14} r_eff = {v['r_eff'] if v['r_eff'] is None else round(v['r_eff'], 4)}  "
+                      + "  ".join(f"{p[1]:.2e}@{p[0]:.2f}" for p in v["theta_peaks"][:8]))
 
 
 def figure(cases, path: Path):
@@ -583,35 +716,32 @@ def figure(cases, path: Path):
     for ax, key, label in ((axes[0], "theta_max", "θ_max [rad]"), (axes[1], "roof_displacement_max",
                                                                       "roof displacement max [m]")):
         x_all = []
-        for v, color, name in (("default", "C0", "OpenSees, damped contact (default)"),
-                               ("elastic", "C3", "OpenSees, elastic contact")):
+        for base, color in (("foundation", "C0"), ("podium", "C2")):
             for kind, fill in (("shear", True), ("flexural", False)):
-                marker = "o" if v == "default" else ("x" if kind == "shear" else "+")
-                sel = [c for c in cases if c["building"].startswith(kind) and f"opensees_{v}" in c]
+                sel = [c for c in cases if c["base"] == base and c["building"].startswith(kind)]
                 if not sel:
                     continue
                 x = [c["rockflex"][key] for c in sel]
-                y = [c[f"opensees_{v}"][key] for c in sel]
+                y = [c["opensees"][key] for c in sel]
                 x_all += x + y
-                if marker == "o":
-                    ax.scatter(x, y, marker=marker, facecolors=color if fill else "none", edgecolors=color,
-                               label=f"{name}, {kind}", s=30)
-                else:
-                    ax.scatter(x, y, marker=marker, color=color, label=f"{name}, {kind}", s=40)
+                ax.scatter(x, y, marker="o" if base == "foundation" else "s",
+                           facecolors=color if fill else "none", edgecolors=color, s=30,
+                           label=f"{kind} on a {base}")
         lo, hi = min(x_all) / 1.5, max(x_all) * 1.5
         grid = np.array([lo, hi])
         ax.plot(grid, grid, "k-", lw=0.8)
-        ax.fill_between(grid, grid * (1 - AGREEMENT), grid * (1 + AGREEMENT), color="0.85", zorder=0,
-                        label="±20 %")
+        ax.fill_between(grid, grid * 0.9, grid * 1.1, color="0.9", zorder=0, label="±10 %")
+        ax.fill_between(grid, grid * 0.98, grid * 1.02, color="0.75", zorder=0, label="±2 %")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(lo, hi)
         ax.set_ylim(lo, hi)
         ax.set_xlabel(f"rockflex full model: {label}")
-        ax.set_ylabel(f"OpenSees: {label}")
+        ax.set_ylabel(f"OpenSees, its default step: {label}")
         ax.grid(True, which="both", lw=0.3)
     axes[0].legend(fontsize=7, loc="upper left")
-    fig.suptitle("rockflex vs OpenSeesPy: buildings on a rocking foundation, FEMA P695 far-field records")
+    fig.suptitle("rockflex vs OpenSeesPy: buildings on rocking foundations and podiums, "
+                 "FEMA P695 far-field records")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -89,7 +89,7 @@ def uplift_scale(system, record) -> float:
 
 def contact_rule(model: dict, record_dt: float) -> float:
     """The script's automatic step (docs/opensees.md), from the exported numbers."""
-    vertical = {"foundation": 4, "podium": 8}[model["base"]]
+    vertical = {"foundation": 4, "podium": 16}[model["base"]]
     return min(record_dt, 2 * math.pi / model["contact_rocking_frequency"] / 20,
                2 * math.pi / model["contact_frequency"] / vertical)
 

@@ -344,9 +344,14 @@ def _rescue(target, h, tol):
 STEPS_PER_ROCKING_PERIOD = 20
 """The automatic step resolves the period of rocking on the contact springs,
 2 pi / contact_rocking_frequency, with at least this many steps ..."""
-STEPS_PER_VERTICAL_PERIOD = {"foundation": 4, "podium": 8}
+STEPS_PER_VERTICAL_PERIOD = {"foundation": 4, "podium": 16}
 """... and the period of the vertical contact mode, 2 pi / contact_frequency, with at
 least this many (docs/opensees.md, "The time step": the measurements that chose them)."""
+INTEGRATOR = {"foundation": ("Newmark", 0.5, 0.25), "podium": ("HHT", 0.9)}
+"""The transient integrator: Newmark's average acceleration rule; for the podium HHT
+(alpha = 0.9), whose slight numerical damping of the fastest modes (the columns
+rattling between ground and cap on their springs) lets the step converge at
+STEPS_PER_VERTICAL_PERIOD instead of well below it."""
 CONVERGE_HALVINGS = 6
 """--converge halves the step at most this many times."""
 
@@ -428,7 +433,7 @@ def time_history(times, accel, dt=None, scale=1.0, duration=None):
     ops.recorder("EnvelopeElement", "-file", files["contact"], "-ele", CONTACT_L, CONTACT_R,
                  "basicDeformation")
     _analysis(tol)
-    ops.integrator("Newmark", 0.5, 0.25)
+    ops.integrator(*INTEGRATOR[MODEL["base"]])
     ops.analysis("Transient")
     theta_ov = MODEL["overturning_angle"]
     chunk = max(1, int(round(1.0 / h)))                          # check overturning every ~1 s
