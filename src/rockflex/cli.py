@@ -225,11 +225,18 @@ def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client
 @app.command()
 def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
              out: Path = typer.Option(..., "--out", help="the OpenSeesPy script to write (.py)"),
-             contact_damping: Optional[float] = typer.Option(None, "--contact-damping", help="ζ of the contact dashpots (default 1; 0: plain elastic-no-tension springs)"),
-             contact_ratio: float = typer.Option(20.0, "--contact-ratio", help="contact stiffness as a multiple of the building's"),
-             contact_stiffness: Optional[float] = typer.Option(None, "--contact-stiffness", help="contact stiffness [N/m] (overrides --contact-ratio)"),
-             gravity: str = typer.Option("linearized", "--gravity", help="linearized (as rockflex) or p-delta"),
-             damping: str = typer.Option("links", "--damping", help="links (rockflex's modal damping, exactly) or modal (OpenSees modalDamping)")):
+             contact_damping: Optional[float] = typer.Option(
+                 None, "--contact-damping",
+                 help="ζ of the contact dashpots (default 1; 0: plain elastic-no-tension springs)"),
+             contact_ratio: float = typer.Option(20.0, "--contact-ratio",
+                                                 help="contact stiffness as a multiple of the building's"),
+             contact_stiffness: Optional[float] = typer.Option(
+                 None, "--contact-stiffness", help="contact stiffness [N/m] (overrides --contact-ratio)"),
+             gravity: str = typer.Option("linearized", "--gravity",
+                                         help="linearized (as rockflex) or p-delta"),
+             damping: str = typer.Option(
+                 "links", "--damping",
+                 help="links (rockflex's modal damping, exactly) or modal (OpenSees modalDamping)")):
     """Export a building on a rocking foundation or podium as a runnable OpenSeesPy script.
 
     `python model.py` prints the fixed-base periods as JSON; `python model.py --record FILE
