@@ -8,8 +8,8 @@ half height H and half width B, column mass ``m_c``, a rigid cap of mass ``m_b``
 gravity, no sliding — and, where rockflex has a rigid ground and an impact map (VVEL for
 the foundation, Housner's restitution ``r`` for the podium) and an exact event-driven
 integrator, OpenSees has vertical elastic-no-tension contact springs (damped while in
-contact, by default) and Newmark's average-acceleration rule at a step chosen from the
-contact springs. ``docs/opensees.md`` says what is the same, what is not, and what the
+contact, by default) and Newmark's average-acceleration rule (HHT for the podium) at a
+step chosen from the contact springs. ``docs/opensees.md`` says what is the same, what is not, and what the
 differences amount to.
 
 The script is ``script.py`` beside this module: a runnable, linted OpenSeesPy module
