@@ -169,7 +169,7 @@ def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json o
 @app.command()
 def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
              out: Path = typer.Option(..., "--out", help="the OpenSeesPy script to write (.py)"),
-             contact_damping: Optional[float] = typer.Option(None, "--contact-damping", help="ζ of the contact dashpots (default 1; 0: plain elastic-no-tension springs)"),
+             contact_damping: Optional[float] = typer.Option(None, "--contact-damping", help="ζ of the contact dashpots (default 1 on a foundation, 0.1 on a podium; 0: plain elastic-no-tension springs)"),
              contact_ratio: float = typer.Option(20.0, "--contact-ratio", help="contact stiffness as a multiple of the building's"),
              contact_stiffness: Optional[float] = typer.Option(None, "--contact-stiffness", help="contact stiffness [N/m] (overrides --contact-ratio)"),
              gravity: str = typer.Option("linearized", "--gravity", help="linearized (as rockflex) or p-delta"),
