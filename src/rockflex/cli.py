@@ -227,7 +227,8 @@ def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) o
              out: Path = typer.Option(..., "--out", help="the OpenSeesPy script to write (.py)"),
              contact_damping: Optional[float] = typer.Option(
                  None, "--contact-damping",
-                 help="ζ of the contact dashpots (default 1; 0: plain elastic-no-tension springs)"),
+                 help="ζ of the contact dashpots (default 1 on a foundation, 0.1 on a podium; "
+                      "0: plain elastic-no-tension springs)"),
              contact_ratio: float = typer.Option(20.0, "--contact-ratio",
                                                  help="contact stiffness as a multiple of the building's"),
              contact_stiffness: Optional[float] = typer.Option(
