@@ -66,8 +66,6 @@ ALL = list(_modules())
 
 # being removed: each entry is a violation still on main (the set is to be empty)
 KNOWN_EXCEPTIONS = {
-    "studies.fragility imports private names from rockflex.studies.sweep",
-    "cycle studies.sweep ↔ studies.fragility",
 }
 
 

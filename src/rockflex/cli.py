@@ -62,7 +62,8 @@ def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or p
     con.print(table)
     r = doc["rocking"]
     con.print(f"p² = {r['p2']:.6g} s⁻²   θ_ov = {r['overturning_angle']:.6g} rad   "
-              f"M_r = {r['resisting_moment']:.6g} N·m   rocking eigenvalue = {r['rocking_eigenvalue']:.6g} s⁻²")
+              f"M_r = {r['resisting_moment']:.6g} N·m   "
+              f"rocking eigenvalue = {r['rocking_eigenvalue']:.6g} s⁻²")
     if s.kind == "podium":
         con.print(f"r = {r['restitution']:.6g}   α = {r['alpha']:.6g} rad   H/B = {s.aspect_ratio:.6g}")
     else:
@@ -73,12 +74,14 @@ def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or p
 
 @app.command()
 def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
-             record: str = typer.Option(..., "--record", help="record file (.AT2, text) or name (see `rockflex records`)"),
+             record: str = typer.Option(..., "--record",
+                                        help="record file (.AT2, text) or name (see `rockflex records`)"),
              scale: float = typer.Option(1.0, "--scale", help="factor on the record"),
              units: str = typer.Option("g", "--units", help="record units: g or m/s2"),
              dt: Optional[float] = typer.Option(None, "--dt", help="time step of a one-column record [s]"),
              model: str = typer.Option("surrogate", "--model", help="full or surrogate"),
-             modes_: Optional[int] = typer.Option(None, "--modes", help="modes kept by the surrogate (default 1)"),
+             modes_: Optional[int] = typer.Option(None, "--modes",
+                                                  help="modes kept by the surrogate (default 1)"),
              json_: bool = typer.Option(False, "--json", help="print JSON"),
              out: Optional[Path] = typer.Option(None, "--out", help="time series file: .csv, .npz or .nc"),
              plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg")):
@@ -99,7 +102,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        resp = run(s, ground, model=model, modes=modes_, scale=scale, series=out is not None or plot is not None)
+        resp = run(s, ground, model=model, modes=modes_, scale=scale,
+                   series=out is not None or plot is not None)
     if out is not None:
         write_series(resp, out)
     if plot is not None:
@@ -116,7 +120,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
               f"roof displacement max = {resp.roof_displacement_max:.6g} m   "
               f"base shear max = {resp.base_shear_max:.6g} N")
     con.print(f"uplifts {resp.uplifts}, impacts {resp.impacts}, "
-              f"{'OVERTURNED at t = %.4f s' % resp.overturning_time if resp.overturned else 'no overturning'}; "
+              + (f"OVERTURNED at t = {resp.overturning_time:.4f} s" if resp.overturned else "no overturning")
+              + "; "
               f"energy balance error {resp.energy_balance_error:.2e}")
     for w in resp.warnings:
         con.print(f"warning: {w}")
@@ -147,12 +152,13 @@ def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-
 @app.command()
 def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json or .toml)"),
              out: Path = typer.Option(..., "--out", help="output folder (a rerun resumes from it)"),
-             scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (tcp://host:8786)"),
-             workers: Optional[int] = typer.Option(None, "--workers", help="local worker processes (default: all cores)"),
+             scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                     help="Dask scheduler address (tcp://host:8786)"),
+             workers: Optional[int] = typer.Option(None, "--workers",
+                                                   help="local worker processes (default: all cores)"),
              json_: bool = typer.Option(False, "--json", help="print JSON")):
     """Response spectra (and overturning fragility) over a grid of systems and records."""
     from .io.output import dumps
-    from .studies.sweep import spectrum_command
     doc = spectrum_command(spec, out, scheduler=scheduler, workers=workers, progress=not json_)
     if json_:
         print(dumps(doc))
@@ -166,15 +172,73 @@ def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json o
         con.print(f"wrote {f}")
 
 
+def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client=None,
+                     progress=True, figures=True) -> dict:
+    """What ``rockflex spectrum SPEC --out DIR [--scheduler ADDRESS] [--workers N]`` does.
+
+    Runs the sweep of ``spec_path`` (resuming from ``out_dir/chunks``), writes
+    ``spectrum.nc`` (all analyses), ``summary.nc`` (statistics across records), the
+    spectra figures, and — when the spec asks for it — ``fragility.nc``,
+    ``fragility.csv``, ``fragility-records.csv`` and the fragility figures. Returns a
+    JSON-ready dict: ``out``, ``analyses``, ``chunks``, ``computed_chunks``,
+    ``reused_chunks``, ``backend``, ``workers``, ``seconds``, ``analyses_per_second``,
+    ``overturned_fraction``, ``files`` (and ``fragility``). ``figures=False`` skips the
+    figures (about a second each).
+    """
+    from .plotting.spectra import write_spectra_figures
+    from .studies.axes import whole
+    from .studies.spec import load_spec
+    from .studies.spectra import run_spectrum, summarize
+    from .studies.store import write_netcdf
+
+    spec = load_spec(spec_path)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError("out", f"not a folder: {out}")
+    out.mkdir(parents=True, exist_ok=True)
+    if workers is not None:
+        whole("workers", workers, minimum=1)
+    run = {"workers": workers, "scheduler": scheduler, "client": client, "progress": progress}
+    ds, info = run_spectrum(spec, out=out, **run)
+    summary = summarize(ds)
+    files = [write_netcdf(ds, out / "spectrum.nc"), write_netcdf(summary, out / "summary.nc")]
+    if figures:
+        files += write_spectra_figures(summary, out, ds)
+    doc = {"out": str(out), "analyses": info["units"], "chunks": info["chunks"],
+           "computed_chunks": info["computed_chunks"], "reused_chunks": info["reused_chunks"],
+           "backend": info["backend"], "workers": info["workers"], "seconds": round(info["seconds"], 3),
+           "analyses_per_second": None if info["rate"] is None else round(info["rate"], 1),
+           "overturned_fraction": float(ds["overturned"].mean())}
+    if spec.fragility is not None:
+        from .studies.fragility import run_fragility, write_fragility_outputs
+        fr, finfo = run_fragility(spec, out=out, **run)
+        files += write_fragility_outputs(fr, out, figures=figures)
+        doc["fragility"] = {"searches": finfo["units"], "computed_chunks": finfo["computed_chunks"],
+                            "reused_chunks": finfo["reused_chunks"], "seconds": round(finfo["seconds"], 3)}
+        if fr["median_pga"].size == 1:
+            doc["fragility"].update(median_pga=float(fr["median_pga"]), beta_pga=float(fr["beta_pga"]),
+                                    median_sa=float(fr["median_sa"]), beta_sa=float(fr["beta_sa"]))
+    doc["files"] = [str(f) for f in files]
+    return doc
+
+
 @app.command()
-def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name (a foundation)"),
+def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
              out: Path = typer.Option(..., "--out", help="the OpenSeesPy script to write (.py)"),
-             contact_damping: float = typer.Option(1.0, "--contact-damping", help="ζ of the contact dashpots (0: plain elastic-no-tension springs)"),
-             contact_ratio: float = typer.Option(20.0, "--contact-ratio", help="contact stiffness as a multiple of the building's"),
-             contact_stiffness: Optional[float] = typer.Option(None, "--contact-stiffness", help="contact stiffness [N/m] (overrides --contact-ratio)"),
-             gravity: str = typer.Option("linearized", "--gravity", help="linearized (as rockflex) or p-delta"),
-             damping: str = typer.Option("links", "--damping", help="links (rockflex's modal damping, exactly) or modal (OpenSees modalDamping)")):
-    """Export a building on a rocking foundation as a runnable OpenSeesPy script.
+             contact_damping: Optional[float] = typer.Option(
+                 None, "--contact-damping",
+                 help="ζ of the contact dashpots (default 1 on a foundation, 0.1 on a podium; "
+                      "0: plain elastic-no-tension springs)"),
+             contact_ratio: float = typer.Option(20.0, "--contact-ratio",
+                                                 help="contact stiffness as a multiple of the building's"),
+             contact_stiffness: Optional[float] = typer.Option(
+                 None, "--contact-stiffness", help="contact stiffness [N/m] (overrides --contact-ratio)"),
+             gravity: str = typer.Option("linearized", "--gravity",
+                                         help="linearized (as rockflex) or p-delta"),
+             damping: str = typer.Option(
+                 "links", "--damping",
+                 help="links (rockflex's modal damping, exactly) or modal (OpenSees modalDamping)")):
+    """Export a building on a rocking foundation or podium as a runnable OpenSeesPy script.
 
     `python model.py` prints the fixed-base periods as JSON; `python model.py --record FILE
     [--scale S] [--dt DT]` runs the time history (see docs/opensees.md)."""
@@ -193,10 +257,14 @@ def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) o
 @app.command()
 def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for figures and the report"),
           quick: bool = typer.Option(False, "--quick", help="reduced grids and building counts (~1 min)"),
-          el_centro: Optional[str] = typer.Option(None, "--el-centro", help="record file or name replacing El Centro"),
-          northridge: Optional[str] = typer.Option(None, "--northridge", help="record file or name replacing Northridge"),
-          no_suites: bool = typer.Option(False, "--no-suites", help="skip the FEMA P695 study beyond the paper"),
-          workers: Optional[int] = typer.Option(None, "--workers", help="processes for the record suites (default: all cores)")):
+          el_centro: Optional[str] = typer.Option(None, "--el-centro",
+                                                  help="record file or name replacing El Centro"),
+          northridge: Optional[str] = typer.Option(None, "--northridge",
+                                                   help="record file or name replacing Northridge"),
+          no_suites: bool = typer.Option(False, "--no-suites",
+                                         help="skip the FEMA P695 study beyond the paper"),
+          workers: Optional[int] = typer.Option(None, "--workers",
+                                                help="processes for the record suites (default: all cores)")):
     """Rerun the paper's studies (§3–§5) and write figures, report.md/.html and results.json."""
     from .paper.report import run_paper
 
@@ -206,6 +274,45 @@ def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for 
                     workers=workers)
     _console().print(f"wrote {doc['out']}/report.md, report.html, results.json and the figures "
                      f"({doc['results']['wall_time_seconds']:.1f} s)")
+
+
+@app.command()
+def assess(spec: Path = typer.Argument(..., help="assessment specification (.json or .toml)"),
+           out: Path = typer.Option(..., "--out", help="output folder"),
+           workers: Optional[int] = typer.Option(None, "--workers",
+                                                 help="local worker processes (default: all cores)"),
+           scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                   help="Dask scheduler address (tcp://host:8786)"),
+           json_: bool = typer.Option(False, "--json", help="print the summary as JSON")):
+    """ASCE 7-16 Chapter 16 assessment: target spectrum, selected and scaled records, every
+    record run, the §16.4.1 acceptance checks; writes assessment.json, report.html,
+    assessment.xlsx and CSV tables (see docs/assess.md)."""
+    from .io.output import dumps
+    from .studies.assessment_report import assess as run_assess
+
+    doc = run_assess(spec, out, workers=workers, scheduler=scheduler, progress=not json_)
+    if json_:
+        print(dumps(doc))
+        return
+    from rich.markup import escape
+    from rich.table import Table
+    table = Table(title=f"ASCE 7-16 §16.4.1 checks (Risk Category {doc['risk_category']}, "
+                        f"{len(doc['records'])} records, {doc['model']} model)")
+    for col in ("check", "limit", "value", "ok"):
+        table.add_column(escape(col), justify="left" if col == "check" else "right")
+    for name, c in doc["checks"].items():
+        value = "unbounded" if c["value"] is None else f"{c['value']:.4g}"
+        table.add_row(name, f"{c['limit']:.4g}", value, "pass" if c["ok"] else "FAIL")
+    con = _console()
+    con.print(table)
+    con.print(("ACCEPTABLE" if doc["acceptable"] else "NOT ACCEPTABLE")
+              + f" — {doc['summary']['overturned_count']} overturned, "
+              f"{doc['summary']['unacceptable_count']} unacceptable response(s); "
+              f"{doc['backend']} on {doc['workers']} worker(s), {doc['seconds']:.1f} s")
+    for note in doc["notes"]:
+        con.print(f"note: {escape(note)}")
+    for f in doc["files"]:
+        con.print(f"wrote {escape(f)}")
 
 
 def main(argv=None) -> int:
