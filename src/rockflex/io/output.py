@@ -15,9 +15,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from ..model.uplifted import UpliftedModes
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:                      # annotations only: the uplifted modes need scipy.optimize
+    from ..model.uplifted import UpliftedModes
     from ..simulate import Response
 
 SERIES_FORMATS = (".csv", ".npz", ".nc")

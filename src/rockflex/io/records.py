@@ -52,6 +52,7 @@ from .. import validate
 from ..constants import G
 from ..errors import InputError
 from ..model.ground_motion import Record
+from . import p695
 
 __all__ = [
     "G", "Record", "read_record", "list_records", "suite_records", "get_record", "load",
@@ -284,6 +285,18 @@ def _suite(key: str) -> tuple[tuple[dict, ...], tuple[Record, ...]]:
     return tuple(infos), tuple(records)
 
 
+@functools.lru_cache(maxsize=None)
+def _component(key: str, record: int, component: str) -> Record | None:
+    """One FEMA P695 component, read alone (not its suite) and kept; None if there is none.
+    The same numbers as the suite's record of that name (``_suite``)."""
+    label, prefix, dataset = _SUITES[key]
+    found = p695.read_component(dataset, record, component)
+    if found is None:
+        return None
+    time, acc_g, event, station = found
+    return Record(time, acc_g * G, name=f"{prefix}{record:02d}{component}", event=event, station=station)
+
+
 def list_records(suite: str | None = None) -> list[dict]:
     """Describe the FEMA P695 records.
 
@@ -324,8 +337,7 @@ def get_record(name: str, *, scale: float = 1.0) -> Record:
     hint = "run `rockflex records` to list the names"
     if not m:
         raise InputError("record", f"unknown record {name!r}; {hint}")
-    suite, short = _suite_key(m.group(1)), f"{m.group(1).upper()}{int(m.group(2)):02d}{m.group(3)}"
-    rec = next((r for r in _suite(suite)[1] if r.name == short), None)
+    rec = _component(_suite_key(m.group(1)), int(m.group(2)), m.group(3))
     if rec is None:
         raise InputError("record", f"unknown record {name!r}; {hint}")
     if alias:
