@@ -18,9 +18,24 @@ except ImportError:                    # pragma: no cover - older typer uses cli
 
 from .errors import InputError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   rich_markup_mode=None,
                   help="Seismic analysis of buildings on rocking foundations and rocking podiums.")
+
+QUIET_HELP = "no progress bar and nothing printed but errors (and --json)"
+
+
+def _print_version(value: bool):
+    if value:
+        from .version import __version__
+        print(f"rockflex {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                       help="print rockflex's version and exit")):
+    """Seismic analysis of buildings on rocking foundations and rocking podiums."""
 
 
 def _console():
@@ -156,12 +171,15 @@ def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json o
                                                      help="Dask scheduler address (tcp://host:8786)"),
              workers: Optional[int] = typer.Option(None, "--workers",
                                                    help="local worker processes (default: all cores)"),
-             json_: bool = typer.Option(False, "--json", help="print JSON")):
+             json_: bool = typer.Option(False, "--json", help="print JSON"),
+             quiet: bool = typer.Option(False, "--quiet", "-q", help=QUIET_HELP)):
     """Response spectra (and overturning fragility) over a grid of systems and records."""
     from .io.output import dumps
-    doc = spectrum_command(spec, out, scheduler=scheduler, workers=workers, progress=not json_)
+    doc = spectrum_command(spec, out, scheduler=scheduler, workers=workers, progress=not (json_ or quiet))
     if json_:
         print(dumps(doc))
+        return
+    if quiet:
         return
     con = _console()
     rate = doc["analyses_per_second"]
@@ -177,9 +195,10 @@ def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client
     """What ``rockflex spectrum SPEC --out DIR [--scheduler ADDRESS] [--workers N]`` does.
 
     Runs the sweep of ``spec_path`` (resuming from ``out_dir/chunks``), writes
-    ``spectrum.nc`` (all analyses), ``summary.nc`` (statistics across records), the
-    spectra figures, and — when the spec asks for it — ``fragility.nc``,
-    ``fragility.csv``, ``fragility-records.csv`` and the fragility figures. Returns a
+    ``spectrum.nc`` (all analyses), ``summary.nc`` (statistics across records) with its
+    table ``summary.csv`` and ``summary.xlsx``, the spectra figures, and — when the spec
+    asks for it — ``fragility.nc``, ``fragility.csv``, ``fragility-records.csv``,
+    ``fragility.xlsx`` (both tables) and the fragility figures. Returns a
     JSON-ready dict: ``out``, ``analyses``, ``chunks``, ``computed_chunks``,
     ``reused_chunks``, ``backend``, ``workers``, ``seconds``, ``analyses_per_second``,
     ``overturned_fraction``, ``files`` (and ``fragility``). ``figures=False`` skips the
@@ -190,6 +209,7 @@ def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client
     from .studies.spec import load_spec
     from .studies.spectra import run_spectrum, summarize
     from .studies.store import write_netcdf
+    from .studies.tables import write_fragility_workbook, write_summary_tables
 
     spec = load_spec(spec_path)
     out = Path(out_dir)
@@ -201,7 +221,8 @@ def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client
     run = {"workers": workers, "scheduler": scheduler, "client": client, "progress": progress}
     ds, info = run_spectrum(spec, out=out, **run)
     summary = summarize(ds)
-    files = [write_netcdf(ds, out / "spectrum.nc"), write_netcdf(summary, out / "summary.nc")]
+    files = [write_netcdf(ds, out / "spectrum.nc"), write_netcdf(summary, out / "summary.nc"),
+             *write_summary_tables(summary, out)]
     if figures:
         files += write_spectra_figures(summary, out, ds)
     doc = {"out": str(out), "analyses": info["units"], "chunks": info["chunks"],
@@ -213,6 +234,7 @@ def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client
         from .studies.fragility import run_fragility, write_fragility_outputs
         fr, finfo = run_fragility(spec, out=out, **run)
         files += write_fragility_outputs(fr, out, figures=figures)
+        files.append(write_fragility_workbook(fr, out))
         doc["fragility"] = {"searches": finfo["units"], "computed_chunks": finfo["computed_chunks"],
                             "reused_chunks": finfo["reused_chunks"], "seconds": round(finfo["seconds"], 3)}
         if fr["median_pga"].size == 1:
@@ -264,14 +286,17 @@ def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for 
           no_suites: bool = typer.Option(False, "--no-suites",
                                          help="skip the FEMA P695 study beyond the paper"),
           workers: Optional[int] = typer.Option(None, "--workers",
-                                                help="processes for the record suites (default: all cores)")):
+                                                help="processes for the record suites (default: all cores)"),
+          quiet: bool = typer.Option(False, "--quiet", "-q", help=QUIET_HELP)):
     """Rerun the paper's studies (§3–§5) and write figures, report.md/.html and results.json."""
     from .paper.report import run_paper
 
     if workers is not None and workers < 1:
         raise InputError("workers", f"must be at least 1, got {workers}")
     doc = run_paper(out, quick=quick, el_centro=el_centro, northridge=northridge, suites=not no_suites,
-                    workers=workers)
+                    workers=workers, show_progress=not quiet)
+    if quiet:
+        return
     _console().print(f"wrote {doc['out']}/report.md, report.html, results.json and the figures "
                      f"({doc['results']['wall_time_seconds']:.1f} s)")
 
@@ -283,16 +308,19 @@ def assess(spec: Path = typer.Argument(..., help="assessment specification (.jso
                                                  help="local worker processes (default: all cores)"),
            scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                                    help="Dask scheduler address (tcp://host:8786)"),
-           json_: bool = typer.Option(False, "--json", help="print the summary as JSON")):
+           json_: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+           quiet: bool = typer.Option(False, "--quiet", "-q", help=QUIET_HELP)):
     """ASCE 7-16 Chapter 16 assessment: target spectrum, selected and scaled records, every
     record run, the §16.4.1 acceptance checks; writes assessment.json, report.html,
     assessment.xlsx and CSV tables (see docs/assess.md)."""
     from .io.output import dumps
     from .studies.assessment_report import assess as run_assess
 
-    doc = run_assess(spec, out, workers=workers, scheduler=scheduler, progress=not json_)
+    doc = run_assess(spec, out, workers=workers, scheduler=scheduler, progress=not (json_ or quiet))
     if json_:
         print(dumps(doc))
+        return
+    if quiet:
         return
     from rich.markup import escape
     from rich.table import Table
@@ -319,12 +347,14 @@ def main(argv=None) -> int:
     """Entry point: runs the app, turning every error into one line; returns the exit
     status (the console script passes it to ``sys.exit``)."""
     try:
-        app(args=argv, standalone_mode=False)
+        app(args=argv, prog_name="rockflex", standalone_mode=False)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return _exit(2)
     except typer.Exit as exc:
         return _exit(exc.exit_code)
+    except SystemExit as exc:              # typer's completion options end by sys.exit
+        return _exit(exc.code if isinstance(exc.code, int) else int(exc.code is not None))
     except typer.Abort:
         print("error: aborted", file=sys.stderr)
         return _exit(1)
