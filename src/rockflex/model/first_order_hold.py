@@ -60,7 +60,7 @@ def propagation_coefficients(lam, beta, gam, times, h):
     ``y(t) = E y_0 + A0 u_0 + A1 u_1 + s AC`` in the eigenbasis (``u_0, u_1`` the input at
     the step's ends, ``s`` the weight of the constant input ``gam``).
 
-    lam, beta, gam : (n,) eigenvalues and input weights; times : (T,) in [0, h] [s].
+    lam, beta, gam : (n,) eigenvalues and input weights; times : (T,) in 0 ≤ t ≤ h [s].
     Returns E, A0, A1, AC, each (T, n) complex, parts below :data:`TINY` zeroed.
     """
     t = np.asarray(times, float)[:, None]
