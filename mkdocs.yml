@@ -38,7 +38,7 @@ validation:
 plugins:
   - search
   - mkdocs-jupyter:
-      execute: false
+      execute: true
       allow_errors: false
       include: ["tutorials/*.ipynb"]
       include_source: true
