@@ -1,0 +1,148 @@
+"""Start-up benchmark: the wall time of fresh interpreters running ``import rockflex``,
+``rockflex --help`` and ``rockflex simulate section4-foundation --record Northridge --json``
+for this checkout and, with ``--baseline PATH`` (another checkout, e.g. an export of an
+older commit), for that one too — interleaved run by run, so both see the same machine,
+after one warm-up run each (numba's cache, the file cache); medians. Then the largest
+entries of ``python -X importtime -c 'import rockflex'`` for both, and where the time of
+one simulation goes in one process. Not a test: prints tables.
+
+    python benchmarks/startup.py [--baseline /path/to/checkout] [--repeats 11] [--top 10]
+
+Each checkout runs with ``PYTHONPATH=<checkout>/src`` and ``python -m rockflex`` (the
+console script without the shell wrapper some installations put in front of it).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parents[1]
+COMMANDS = {
+    "import rockflex": ["-c", "import rockflex"],
+    "rockflex --help": ["-m", "rockflex", "--help"],
+    "rockflex simulate … --json": ["-m", "rockflex", "simulate", "section4-foundation",
+                                   "--record", "Northridge", "--json"],
+}
+PHASES = """
+import time
+t0 = time.process_time()
+def lap(label, t=[t0]):
+    now = time.process_time(); print(f"{label}\\t{now - t[0]:.4f}"); t[0] = now
+import rockflex.cli; lap("import rockflex.cli (typer, pydantic)")
+import numpy; lap("import numpy")
+import scipy.linalg; lap("import scipy.linalg")
+import numba; lap("import numba")
+import rockflex.simulate; lap("import the engine (numba dispatchers)")
+from rockflex.io.systems import load_system
+from rockflex.io.records import get_record
+system = load_system("section4-foundation"); lap("the system")
+record = get_record("Northridge"); lap("the record (h5py)")
+rockflex.simulate(system, record); lap("first simulate (numba context, cache load)")
+rockflex.simulate(system, record); lap("the simulation itself (second call)")
+"""
+
+
+def env_for(checkout: Path) -> dict:
+    return dict(os.environ, PYTHONPATH=str(checkout / "src"), PYTHONWARNINGS="ignore", NO_COLOR="1")
+
+
+def run(checkout: Path, args: list[str]) -> tuple[float, float]:
+    """(wall time, CPU time: user + system) of one fresh interpreter, s."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    proc = subprocess.run([sys.executable, *args], env=env_for(checkout), capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise SystemExit(f"{checkout}: {' '.join(args)} failed:\n{proc.stderr}")
+    return elapsed, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def timings(checkouts: dict, repeats: int) -> dict:
+    """{(checkout label, command): (median wall time, median CPU time)}, the checkouts
+    interleaved run by run."""
+    times = {(label, cmd): [] for label in checkouts for cmd in COMMANDS}
+    for path in checkouts.values():                                # warm-up
+        for args in COMMANDS.values():
+            run(path, args)
+    for _ in range(repeats):
+        for cmd, args in COMMANDS.items():
+            for label, path in checkouts.items():
+                times[label, cmd].append(run(path, args))
+    return {key: tuple(statistics.median(x) for x in zip(*v)) for key, v in times.items()}
+
+
+def importtime(checkout: Path, repeats: int = 3) -> dict:
+    """{module: (median cumulative µs, depth)} of ``import rockflex``."""
+    runs: dict = {}
+    for _ in range(repeats):
+        proc = subprocess.run([sys.executable, "-X", "importtime", "-c", "import rockflex"],
+                              env=env_for(checkout), capture_output=True, text=True)
+        for line in proc.stderr.splitlines():
+            m = re.match(r"import time:\s+\d+ \|\s+(\d+) \|( *)(\S+)", line)
+            if m:
+                runs.setdefault(m.group(3), ([], (len(m.group(2)) - 1) // 2))[0].append(int(m.group(1)))
+    return {mod: (statistics.median(us), depth) for mod, (us, depth) in runs.items()}
+
+
+def print_importtime(label: str, table: dict, top: int) -> None:
+    total = table.get("rockflex", (0, 0))[0]
+    print(f"\n`python -X importtime -c 'import rockflex'`, {label}: {total / 1e3:.0f} ms in all; "
+          f"largest entries (cumulative ms, indented by depth)")
+    rows = sorted(((us, depth, mod) for mod, (us, depth) in table.items() if depth <= 3), reverse=True)
+    for us, depth, mod in rows[:top]:
+        print(f"  {us / 1e3:8.1f}  {'  ' * depth}{mod}")
+
+
+def phases(checkout: Path) -> None:
+    proc = subprocess.run([sys.executable, "-c", PHASES], env=env_for(checkout), capture_output=True,
+                          text=True)
+    if proc.returncode != 0:
+        raise SystemExit(proc.stderr)
+    print(f"\none simulation in one process, {checkout} (CPU time, s)")
+    for line in proc.stdout.splitlines():
+        label, seconds = line.split("\t")
+        print(f"  {label:45s} {float(seconds):7.3f}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--baseline", type=Path, help="another checkout to compare with (its root folder)")
+    ap.add_argument("--repeats", type=int, default=11)
+    ap.add_argument("--top", type=int, default=10, help="importtime entries shown")
+    args = ap.parse_args()
+    checkouts = {"this": HERE}
+    if args.baseline is not None:
+        if not (args.baseline / "src" / "rockflex" / "__init__.py").is_file():
+            raise SystemExit(f"error: baseline: no src/rockflex in {args.baseline}")
+        checkouts["baseline"] = args.baseline.resolve()
+    medians = timings(checkouts, args.repeats)
+    floor = [statistics.median(x) for x in zip(*(run(HERE, ["-c", "pass"]) for _ in range(args.repeats)))]
+    print(f"fresh interpreters, medians of {args.repeats}, wall and CPU (user + system) time in s; "
+          f"`python -c pass`: {floor[0]:.3f} wall, {floor[1]:.3f} CPU")
+    print("(on a busy machine the CPU time is what the wall time is on a quiet one)")
+    head = f"  {'command':28s} {'this':>13s}"
+    if len(checkouts) > 1:
+        head += f" {'baseline':>13s} {'ratio':>13s}"
+    print(head + "\n" + " " * 30 + "   wall    CPU" * (3 if len(checkouts) > 1 else 1))
+    for cmd in COMMANDS:
+        this = medians["this", cmd]
+        row = f"  {cmd:28s} {this[0]:6.3f} {this[1]:6.3f}"
+        if len(checkouts) > 1:
+            base = medians["baseline", cmd]
+            row += f" {base[0]:6.3f} {base[1]:6.3f} {base[0] / this[0]:5.2f}× {base[1] / this[1]:5.2f}×"
+        print(row)
+    for label, path in checkouts.items():
+        print_importtime(f"{label} ({path})", importtime(path), args.top)
+    phases(HERE)
+
+
+if __name__ == "__main__":
+    main()
