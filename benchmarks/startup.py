@@ -80,21 +80,29 @@ def timings(checkouts: dict, repeats: int) -> dict:
 
 
 def importtime(checkout: Path, repeats: int = 3) -> dict:
-    """{module: (median cumulative µs, depth)} of ``import rockflex``."""
+    """{module: (median cumulative µs, depth)} of what ``import rockflex`` imports (the
+    subtree of ``rockflex`` in ``-X importtime``: not the interpreter's own start-up)."""
     runs: dict = {}
     for _ in range(repeats):
         proc = subprocess.run([sys.executable, "-X", "importtime", "-c", "import rockflex"],
                               env=env_for(checkout), capture_output=True, text=True)
+        pending = []
         for line in proc.stderr.splitlines():
             m = re.match(r"import time:\s+\d+ \|\s+(\d+) \|( *)(\S+)", line)
-            if m:
-                runs.setdefault(m.group(3), ([], (len(m.group(2)) - 1) // 2))[0].append(int(m.group(1)))
+            if not m:
+                continue
+            pending.append((m.group(3), int(m.group(1)), (len(m.group(2)) - 1) // 2))
+            if pending[-1][2] == 0:                       # a top-level import closes its subtree
+                if pending[-1][0] == "rockflex":
+                    for mod, us, depth in pending:
+                        runs.setdefault(mod, ([], depth))[0].append(us)
+                pending = []
     return {mod: (statistics.median(us), depth) for mod, (us, depth) in runs.items()}
 
 
 def print_importtime(label: str, table: dict, top: int) -> None:
     total = table.get("rockflex", (0, 0))[0]
-    print(f"\n`python -X importtime -c 'import rockflex'`, {label}: {total / 1e3:.0f} ms in all; "
+    print(f"\n`python -X importtime -c 'import rockflex'`, {label}: {total / 1e3:.0f} ms; "
           f"largest entries (cumulative ms, indented by depth)")
     rows = sorted(((us, depth, mod) for mod, (us, depth) in table.items() if depth <= 3), reverse=True)
     for us, depth, mod in rows[:top]:
