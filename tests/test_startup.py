@@ -143,6 +143,19 @@ def test_a_named_record_is_the_component_it_names():
     assert records.get_record("nf10a") is records.get_record("NF10a")          # read once, kept
 
 
+@pytest.mark.parametrize("first", ["the record alone", "its suite"])
+def test_a_record_read_alone_is_the_object_of_its_suite(first):
+    """Identity marks an installed P695 record (its normalization factor is known only for
+    those: rockflex.studies.selection), whichever of the two is read first."""
+    alone, suite = "a = get_record('NF10a')\n", "s = suite_records('near-field')\n"
+    code = ("from rockflex.io.records import get_record, suite_records\n"
+            + (alone + suite if first == "the record alone" else suite + alone)
+            + "assert a is next(r for r in s if r.name == 'NF10a')\n"
+            "from rockflex.studies.selection import p695_normalization_factors\n"
+            "assert p695_normalization_factors([get_record('NF10a')]).shape == (1,)\n")
+    loaded_after(code)
+
+
 @pytest.mark.parametrize("name", ["FF23a", "NF29b", "NF00a", "FF01c"])
 def test_a_component_that_is_not_there_is_named_in_the_error(name):
     with pytest.raises(InputError, match=rf"^record: unknown record {name!r}"):

@@ -257,9 +257,16 @@ def _suite_key(suite) -> str:
     return key
 
 
-def _record(prefix: str, c: p695.Component) -> Record:
-    return Record(c.time, c.acceleration * G, name=f"{prefix}{c.record:02d}{c.component}", event=c.event,
-                  station=c.station)
+# every FEMA P695 record read in this process, by (suite, record ID, component): one
+# object per component whether it came alone or with its suite (identity marks a stored
+# record, see rockflex.studies.selection)
+_READ: dict[tuple[str, int, str], Record] = {}
+
+
+def _record(key: str, c: p695.Component) -> Record:
+    rec = Record(c.time, c.acceleration * G, name=f"{_SUITES[key][1]}{c.record:02d}{c.component}",
+                 event=c.event, station=c.station)
+    return _READ.setdefault((key, c.record, c.component), rec)
 
 
 @functools.lru_cache(maxsize=None)
@@ -269,7 +276,7 @@ def _suite(key: str) -> tuple[tuple[dict, ...], tuple[Record, ...]]:
     start = _time.perf_counter()
     infos, records = [], []
     for c in p695.read_suite(dataset):
-        rec = _record(prefix, c)
+        rec = _record(key, c)
         records.append(rec)
         infos.append({"name": rec.name, "suite": label, "event": rec.event, "station": rec.station,
                       "component": c.name, "pga": float(np.max(np.abs(c.acceleration))), "dt": c.dt,
@@ -278,11 +285,15 @@ def _suite(key: str) -> tuple[tuple[dict, ...], tuple[Record, ...]]:
     return tuple(infos), tuple(records)
 
 
-@functools.lru_cache(maxsize=None)
 def _component(key: str, record: int, component: str) -> Record | None:
-    """One FEMA P695 component, read alone (not its suite) and kept; None if there is none."""
-    found = p695.read_component(_SUITES[key][2], record, component)
-    return None if found is None else _record(_SUITES[key][1], found)
+    """One FEMA P695 component, read alone (not its suite) unless already read; None if
+    there is none."""
+    if (key, record, component) not in _READ:
+        found = p695.read_component(_SUITES[key][2], record, component)
+        if found is None:
+            return None
+        _record(key, found)
+    return _READ[key, record, component]
 
 
 def list_records(suite: str | None = None) -> list[dict]:
