@@ -12,14 +12,14 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "rockflex"
 
 # layer of each top-level part of the package; a module may import its own layer or below
 LAYERS = {
-    "errors": 0, "constants": 0, "validate": 0, "version": 0,
+    "errors": 0, "constants": 0, "validate": 0, "version": 0, "display": 0,
     "model": 1,
     "engine": 2,
     "io": 3,
     "simulate": 4,
     "plotting": 5,
     "studies": 6,
-    "paper": 7, "opensees": 7, "cli": 8, "__main__": 8, "__init__": 9,
+    "paper": 7, "opensees": 7, "explore": 7, "cli": 8, "__main__": 8, "__init__": 9,
 }
 
 
@@ -62,6 +62,15 @@ def _layer(parts) -> int:
     return LAYERS[parts[0]]
 
 
+def _plot_forwarding_lines(path: Path) -> set[int]:
+    """Lines of the imports inside a method named ``plot``: a result's ``.plot()`` may
+    forward to ``plotting/`` by a lazy import (python-control's ``TimeResponseData.plot``);
+    nothing else may import up."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    return {n.lineno for f in ast.walk(tree) if isinstance(f, ast.FunctionDef) and f.name == "plot"
+            for n in ast.walk(f) if isinstance(n, ast.ImportFrom)}
+
+
 ALL = list(_modules())
 
 # being removed: each entry is a violation still on main (the set is to be empty)
@@ -72,9 +81,12 @@ KNOWN_EXCEPTIONS = {
 @pytest.mark.parametrize("path,parts", ALL, ids=[".".join(p) for _, p in ALL])
 def test_imports_point_down_the_layers(path, parts):
     here = _layer(parts)
+    forwarding = _plot_forwarding_lines(path)
     for mod, _names, line in _imports(path, parts):
         target = list(mod)
         if not target:               # "from . import x" inside a package: x is a sibling
+            continue
+        if target[0] == "plotting" and line in forwarding:
             continue
         if f"{'.'.join(parts)} imports rockflex.{'.'.join(target)}" in KNOWN_EXCEPTIONS:
             continue

@@ -13,6 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .display import html_table
 from .engine import coefficients
 from .engine import kernel as integrator
 from .errors import InputError
@@ -179,6 +180,67 @@ class Response:
             "theta_overturning": self.hybrid.system.overturning_angle,
             "warnings": list(self.warnings),
         }
+
+    # -- notebooks and tables -----------------------------------------------------
+
+    def _repr_html_(self) -> str:
+        """The peaks and counts as a short table (Jupyter shows it for a Response)."""
+        theta_ov = self.hybrid.system.overturning_angle
+        over = f"yes, at {self.overturning_time:.4g} s" if self.overturned else "no"
+        rows = [("θ_max [rad]", self.theta_max), ("θ_max / θ_ov", self.theta_max / theta_ov),
+                ("roof displacement max [m]", self.roof_displacement_max),
+                ("base shear max [N]", self.base_shear_max),
+                ("uplifts / impacts", f"{self.uplifts} / {self.impacts}"), ("overturned", over),
+                ("energy balance error", self.energy_balance_error)]
+        rows += [("warning", w) for w in self.warnings]
+        name = f" to {self.record.name}" if self.record.name else ""
+        return html_table(rows, header=("quantity", "value"), caption=f"Response{name}: {self.model} model, "
+                          f"{self.modes} mode{'s' * (self.modes > 1)}")
+
+    def plot(self, title: str = ""):
+        """θ(t), roof displacement and base shear with the rocking intervals shaded: a
+        :class:`matplotlib.figure.Figure` (:func:`rockflex.plotting.response.response_figure`)."""
+        # a result's plot forwards to plotting/ (docs/architecture.md)
+        from .plotting.response import response_figure
+        return response_figure(self, title)
+
+    def _columns(self) -> dict:
+        """Name → (values, long name, units) of the scalar time series."""
+        return {
+            "theta": (self.theta, "rocking angle θ", "rad"),
+            "theta_dot": (self.theta_dot, "rocking velocity dθ/dt", "rad/s"),
+            "roof_displacement": (self.roof_displacement, "roof displacement relative to the base", "m"),
+            "base_shear": (self.base_shear, "base shear V_b", "N"),
+            "overturning_moment": (self.overturning_moment, "overturning moment M_o", "N m"),
+            "pivot": (self.pivot, "phase: 0 at rest, +1 right pivot, -1 left pivot", "1"),
+            "ground_acceleration": (self.ground_acceleration, "ground acceleration", "m/s2"),
+        }
+
+    def to_dataframe(self):
+        """The time series as a :class:`pandas.DataFrame` indexed by ``time`` [s] (record
+        samples and event instants), one column per series of :meth:`to_xarray` except the
+        floor displacements; ``df.attrs["units"]`` maps each column to its units."""
+        import pandas as pd
+        cols = self._columns()
+        df = pd.DataFrame({k: v[0] for k, v in cols.items()}, index=pd.Index(self.time, name="time"))
+        df.attrs["units"] = {k: v[2] for k, v in cols.items()}
+        return df
+
+    def to_xarray(self):
+        """The time series as an :class:`xarray.Dataset` on dim ``time`` (and ``story`` for
+        ``story_displacements``, 1..N from the base), each variable with ``long_name`` and
+        ``units``; the peaks and counts of :meth:`summary` as attributes."""
+        import xarray as xr
+        data = {k: ("time", v[0], {"long_name": v[1], "units": v[2]}) for k, v in self._columns().items()}
+        data["story_displacements"] = (("time", "story"), self.story_displacements,
+                                       {"long_name": "floor displacements relative to the base",
+                                        "units": "m"})
+        n = self.story_displacements.shape[1]
+        attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in self.summary().items()
+                 if v is not None and k != "warnings"}
+        attrs["record"] = self.record.name
+        return xr.Dataset(data, coords={"time": ("time", self.time, {"units": "s"}),
+                                        "story": np.arange(1, n + 1)}, attrs=attrs)
 
 
 def model_modes(system: RockingSystem, model: str, modes) -> int:

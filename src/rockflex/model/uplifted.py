@@ -23,6 +23,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from ..display import html_table
 from .rocking import RockingSystem
 
 
@@ -55,6 +56,15 @@ class UpliftedModes:
     eigen_rocking_eigenvalue: float
     max_relative_difference: float
     p2: float
+
+    def _repr_html_(self) -> str:
+        """The frequencies mode by mode as a short table (Jupyter shows it)."""
+        w, ws = self.fixed_frequencies, self.frequencies
+        rows = [(n + 1, float(w[n]), float(2 * np.pi / w[n]), float(ws[n]), float(2 * np.pi / ws[n]),
+                 float(self.ratios[n])) for n in range(w.size)]
+        return html_table(rows, header=("mode", "ω [rad/s]", "T [s]", "ω* [rad/s]", "T* [s]", "ω*/ω"),
+                          caption=f"UpliftedModes: p² = {self.p2:.4g} s⁻², rocking eigenvalue "
+                                  f"{self.rocking_eigenvalue:.4g} s⁻²")
 
 
 def secular_weights(system: RockingSystem) -> np.ndarray:

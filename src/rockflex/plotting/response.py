@@ -1,23 +1,23 @@
-"""Figures of a single time history (:func:`plot_response`)."""
+"""Figures of a single time history (:func:`response_figure`, :func:`plot_response`)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 from ..io.output import atomic_path, check_plot_path
 
-__all__ = ["plot_response"]
+__all__ = ["response_figure", "plot_response"]
 
 
-def plot_response(resp, path, title: str = "") -> Path:
-    """θ(t), roof displacement and base shear, with the rocking intervals shaded."""
-    path = check_plot_path(path)
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def response_figure(resp, title: str = ""):
+    """θ(t), roof displacement and base shear, with the rocking intervals shaded: a
+    :class:`matplotlib.figure.Figure` (built without pyplot, so it neither opens a window
+    nor changes the backend; a notebook shows it inline)."""
+    from matplotlib.figure import Figure
 
     t = resp.time
     rocking = resp.pivot != 0
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    fig = Figure(figsize=(8, 7), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
     panels = [(resp.theta * 1e3, "θ [mrad]"), (resp.roof_displacement * 1e3, "roof displacement [mm]"),
               (resp.base_shear / 1e3, "base shear [kN]")]
     for ax, (y, label) in zip(axes, panels):
@@ -35,7 +35,13 @@ def plot_response(resp, path, title: str = "") -> Path:
     axes[0].set_title(title or f"{resp.model} model ({resp.modes} mode{'s' * (resp.modes > 1)}); "
                       f"{resp.uplifts} uplifts, {resp.impacts} impacts"
                       + ("; OVERTURNED" if resp.overturned else ""), fontsize=10)
+    return fig
+
+
+def plot_response(resp, path, title: str = "") -> Path:
+    """:func:`response_figure` written to ``path`` (format from the suffix)."""
+    path = check_plot_path(path)
+    fig = response_figure(resp, title)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=130, format=path.suffix[1:].lower())
-    plt.close(fig)
     return path

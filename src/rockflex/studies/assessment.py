@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import validate
 from ..constants import G
+from ..display import html_table
 from ..errors import InputError
 from ..io.systems import PRESETS, preset, read_document, system_from_dict
 from ..model.rocking import RockingSystem
@@ -443,6 +444,15 @@ class Assessment:
     acceptable: bool
     run: dict
     notes: tuple = field(default=())
+
+    def _repr_html_(self) -> str:
+        """The checks and the verdict as a short table (Jupyter shows it)."""
+        rows = [(name, c["limit"], "unbounded" if c["value"] is None else c["value"],
+                 "pass" if c["ok"] else "FAIL") for name, c in self.checks.items()]
+        verdict = "ACCEPTABLE" if self.acceptable else "NOT ACCEPTABLE"
+        return html_table(rows, header=("check", "limit", "value", "ok"),
+                          caption=f"Assessment {self.spec.title!r}: {verdict} ({len(self.records)} records, "
+                                  f"{self.summary.get('overturned_count', 0)} overturned)")
 
     def as_dict(self) -> dict:
         """The ``assessment.json`` document (DESIGN.md §3 keys, and more)."""
