@@ -315,6 +315,17 @@ def assess(spec: Path = typer.Argument(..., help="assessment specification (.jso
         con.print(f"wrote {escape(f)}")
 
 
+@app.command()
+def explore(port: int = typer.Option(8050, "--port", help="port to listen on (0: any free port)"),
+            host: str = typer.Option("127.0.0.1", "--host",
+                                     help="address to bind (default: this machine only)"),
+            no_browser: bool = typer.Option(False, "--no-browser", help="do not open a browser")):
+    """A local web page: pick a building, a base, a record and a scale; see the full model
+    and the 2DOF respond at once (docs/explore.md). Ctrl-C stops it."""
+    from .explore import serve
+    serve(host, port, open_browser=not no_browser)
+
+
 def main(argv=None) -> int:
     """Entry point: runs the app, turning every error into one line; returns the exit
     status (the console script passes it to ``sys.exit``)."""
