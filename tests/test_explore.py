@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import shutil
 import threading
 import urllib.error
@@ -27,6 +28,7 @@ from rockflex.studies.frequency_study import frequency_ratios
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
+SCREENSHOT = ROOT / "docs" / "figures" / "explore.png"
 MARKER_X = "return document.querySelector('#map-1 .marker').getAttribute('cx')"
 
 
@@ -178,24 +180,31 @@ def test_binds_this_machine_by_default():
 
 
 # ----------------------------------------------------------------------------- in a browser
+def _find(path: str) -> str | None:
+    return path if Path(path).exists() else shutil.which(Path(path).name)
+
+
 def _browser():
-    missing = [p for p in (CHROMIUM, CHROMEDRIVER) if not Path(p).exists() and not shutil.which(Path(p).name)]
+    chromium, driver = _find(CHROMIUM), _find(CHROMEDRIVER)
+    missing = [name for name, p in (("chromium", chromium), ("chromedriver", driver)) if p is None]
     try:
         import selenium  # noqa: F401
     except ImportError:
         missing.append("the selenium package")
+    if missing and os.environ.get("ROCKFLEX_REQUIRE_BROWSER"):        # CI (.ci/run) installs them
+        pytest.fail(f"ROCKFLEX_REQUIRE_BROWSER is set but {', '.join(missing)} is missing")
     if missing:
         pytest.skip(f"no headless browser here ({', '.join(missing)} missing; "
                     "apt-get install chromium chromium-driver, pip install selenium; .ci/run does)")
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
     opts = webdriver.ChromeOptions()
-    opts.binary_location = CHROMIUM
+    opts.binary_location = chromium
     for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--window-size=1400,1250",
               "--disable-gpu"):
         opts.add_argument(a)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    return webdriver.Chrome(service=Service(driver), options=opts)
 
 
 @pytest.fixture(scope="module")
@@ -222,7 +231,7 @@ def _shown(driver, cell: str, expect=None, timeout: float = 60.0) -> float:
         pytest.fail(f"#{cell} shows {value(driver)!r}, not {expect!r}, after {timeout:g} s")
 
 
-def test_page_in_a_headless_browser(browser, server):
+def test_page_in_a_headless_browser(browser, server, tmp_path):
     browser.get(server + "/")
     first = _shown(browser, "theta-max-full")
     assert first == evaluate(DEFAULTS)["full"]["theta_max"]
@@ -245,5 +254,8 @@ def test_page_in_a_headless_browser(browser, server):
     assert browser.find_element("id", "status").get_attribute("class") != "error"
     errors = [e for e in browser.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
     assert errors == []
-    (ROOT / "docs" / "figures").mkdir(exist_ok=True)
-    browser.save_screenshot(str(ROOT / "docs" / "figures" / "explore.png"))
+    # the docs' screenshot: rewritten with ROCKFLEX_UPDATE_FIGURES=1 (else a copy in tmp, so a
+    # test run leaves the checkout as it was)
+    shot = SCREENSHOT if os.environ.get("ROCKFLEX_UPDATE_FIGURES") else tmp_path / "explore.png"
+    assert browser.save_screenshot(str(shot))
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 50_000
