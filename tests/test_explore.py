@@ -167,6 +167,39 @@ def test_cli_bad_port_is_one_line_exit_2(capsys):
     assert err.startswith("error: port: ") and err.count("\n") == 1
 
 
+def test_cli_port_in_use_is_one_line_exit_2(capsys):
+    import socket
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        assert main(["explore", "--port", str(taken.getsockname()[1]), "--no-browser"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: port: cannot listen on 127.0.0.1:") and err.count("\n") == 1
+
+
+def test_cli_serves_the_page(tmp_path):
+    """``rockflex explore --port 0 --no-browser`` in a subprocess: it says where it listens,
+    serves the page there, and stops on SIGINT (Ctrl-C) with status 0."""
+    import signal
+    import subprocess
+    import sys
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    proc = subprocess.Popen([sys.executable, "-m", "rockflex.cli", "explore", "--port", "0", "--no-browser"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = proc.stdout.readline()
+        assert line.startswith("rockflex explorer at http://localhost:"), line + proc.stderr.read()
+        url = line.split()[3]
+        with urllib.request.urlopen(url, timeout=30) as r:
+            assert "rockflex explorer" in r.read().decode()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=30) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
 def test_binds_this_machine_by_default():
     import inspect
 
@@ -254,6 +287,21 @@ def test_page_in_a_headless_browser(browser, server, tmp_path):
     assert browser.find_element("id", "status").get_attribute("class") != "error"
     errors = [e for e in browser.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
     assert errors == []
+    # a choice rockflex cannot take: one line naming the field, the last good numbers stay
+    period = browser.find_element("id", "period")
+    period.clear()
+    period.send_keys("0")
+    from selenium.webdriver.support.ui import WebDriverWait
+    status = WebDriverWait(browser, 60).until(
+        lambda d: d.find_element("id", "status") if d.find_element("id", "status").get_attribute("class")
+        == "error" else False)
+    assert status.text.startswith("building.period: ") and "\n" not in status.text
+    assert _shown(browser, "theta-max-full") == expect
+    period.clear()
+    period.send_keys("1")
+    WebDriverWait(browser, 60).until(lambda d: d.find_element("id", "status").get_attribute("class") == "")
+    logged = [e for e in browser.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+    assert all("status of 400" in e["message"] for e in logged)      # the refused request, nothing else
     # the docs' screenshot: rewritten with ROCKFLEX_UPDATE_FIGURES=1 (else a copy in tmp, so a
     # test run leaves the checkout as it was)
     shot = SCREENSHOT if os.environ.get("ROCKFLEX_UPDATE_FIGURES") else tmp_path / "explore.png"
