@@ -21,9 +21,10 @@ from importlib import resources
 from ..errors import InputError
 from .compute import DEFAULTS, MAX_SCALE, MAX_STORIES, evaluate, record_choices
 
-__all__ = ["HOST", "PORT", "MAX_BODY", "make_server", "serve"]
+__all__ = ["HOST", "LOOPBACK", "PORT", "MAX_BODY", "make_server", "serve"]
 
 HOST = "127.0.0.1"
+LOOPBACK = ("127.0.0.1", "::1")
 PORT = 8050
 MAX_BODY = 64 * 1024
 """Largest request body accepted [bytes] (a system document is a few hundred)."""
@@ -64,9 +65,13 @@ class Handler(BaseHTTPRequestHandler):
         self._send(status, json.dumps(_finite(doc), allow_nan=False).encode(), "application/json")
 
     def _local_host(self) -> bool:
-        """Requests must name this machine (a page elsewhere cannot reach us by DNS rebinding)."""
+        """Bound to this machine, requests must name it (a page elsewhere cannot reach the
+        explorer through a DNS name that points here); bound to another address
+        (``--host``), the user chose who may ask."""
+        if self.server.server_address[0] not in LOOPBACK:
+            return True
         host = (self.headers.get("Host") or "").rsplit(":", 1)[0].strip("[]")
-        return host in ("127.0.0.1", "localhost", "::1", self.server.server_address[0])
+        return host in LOOPBACK + ("localhost",)
 
     def do_GET(self):
         if not self._local_host():
