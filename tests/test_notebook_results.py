@@ -140,3 +140,28 @@ def test_assessment_html_lists_every_check():
     for name, c in res.checks.items():
         assert shown[name][0] == cell(c["limit"]) and shown[name][2] == ("pass" if c["ok"] else "FAIL")
     assert ("NOT ACCEPTABLE" in t.caption) is (not res.acceptable)
+
+
+def test_plot_shows_in_ipython_without_pyplot(full):
+    """In IPython where pyplot was never imported (so ``%matplotlib inline`` never ran),
+    the Figure ``plot()`` returns still shows as an image; a format already chosen stays."""
+    pytest.importorskip("IPython", reason="IPython is not installed")
+    from IPython.core.interactiveshell import InteractiveShell
+    from matplotlib.figure import Figure
+    shell = InteractiveShell.instance()
+    try:
+        png = shell.display_formatter.formatters["image/png"]
+        png.type_printers.pop(Figure, None)
+        svg = shell.display_formatter.formatters["image/svg+xml"]
+        svg.type_printers.pop(Figure, None)
+        data, _ = shell.display_formatter.format(Figure())
+        assert "image/png" not in data                                   # the state the test starts from
+        data, _ = shell.display_formatter.format(full.plot())
+        import base64
+        assert base64.b64decode(data["image/png"])[:4] == b"\x89PNG"
+        png.type_printers.pop(Figure)
+        svg.for_type(Figure, lambda fig: "<svg/>")                       # the user chose SVG
+        data, _ = shell.display_formatter.format(full.plot())
+        assert "image/png" not in data and data["image/svg+xml"] == "<svg/>"
+    finally:
+        InteractiveShell.clear_instance()

@@ -7,6 +7,9 @@ from ..io.output import atomic_path, check_plot_path
 
 __all__ = ["response_figure", "plot_response"]
 
+FIGURE_MIMES = ("image/png", "image/svg+xml", "application/pdf", "image/jpeg")
+"""The formats IPython may show a matplotlib Figure in."""
+
 
 def response_figure(resp, title: str = ""):
     """θ(t), roof displacement and base shear, with the rocking intervals shaded: a
@@ -35,7 +38,26 @@ def response_figure(resp, title: str = ""):
     axes[0].set_title(title or f"{resp.model} model ({resp.modes} mode{'s' * (resp.modes > 1)}); "
                       f"{resp.uplifts} uplifts, {resp.impacts} impacts"
                       + ("; OVERTURNED" if resp.overturned else ""), fontsize=10)
+    _display_inline()
     return fig
+
+
+def _display_inline() -> None:
+    """In IPython (a notebook) with no figure format chosen yet — pyplot never imported,
+    so ``%matplotlib inline`` never ran — show a returned Figure as a PNG, as that magic
+    would; a format the user chose is left alone."""
+    try:
+        from IPython import get_ipython
+        from IPython.core.pylabtools import select_figure_formats
+    except ImportError:
+        return
+    shell = get_ipython()
+    if shell is None:
+        return
+    from matplotlib.figure import Figure
+    formatters = shell.display_formatter.formatters
+    if not any(Figure in formatters[m].type_printers for m in FIGURE_MIMES if m in formatters):
+        select_figure_formats(shell, {"png"})
 
 
 def plot_response(resp, path, title: str = "") -> Path:
