@@ -52,7 +52,7 @@ def step_coefficients(hs: HybridSystem, h: float, energy: bool = True) -> Step:
     if (h, True) in steps:
         return steps[(h, True)]
     if (h, energy) not in steps:
-        steps[(h, energy)] = nominal_step(hs.kernel_arrays(), h, energy)
+        steps[(h, energy)] = nominal_step(hs.kernel_arrays(), h, energy, hs.damping_diag)
     return steps[(h, energy)]
 
 

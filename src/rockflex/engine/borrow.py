@@ -56,12 +56,13 @@ def borrowed_records(phases, inertia, step, buffers):
                     borrowed(phases.Z_rock))
     inertia = Inertia(borrowed(inertia.mass), borrowed(inertia.damping), borrowed(inertia.lever))
     step = Step(step.h, borrowed(step.E), borrowed(step.C0), borrowed(step.C1), borrowed(step.CC),
-                borrowed(step.EN), borrowed(step.A0), borrowed(step.A1), borrowed(step.AC), borrowed(step.GT),
-                borrowed(step.GW), borrowed(step.nodes), borrowed(step.weights))
+                borrowed(step.hold), borrowed(step.damping), borrowed(step.band), borrowed(step.nodes),
+                borrowed(step.weights))
     ev, ws = buffers.events, buffers.workspace
     buffers = Buffers(buffers.store, buffers.energy, borrowed(buffers.series), borrowed(buffers.series_pivot),
                       Events(borrowed(ev.time), borrowed(ev.kind), borrowed(ev.pivot), borrowed(ev.state)),
                       borrowed(buffers.state), borrowed(buffers.peaks), borrowed(buffers.counts),
                       borrowed(buffers.work),
-                      Workspace(borrowed(ws.y), borrowed(ws.ynew), borrowed(ws.work), borrowed(ws.zero)))
+                      Workspace(borrowed(ws.y), borrowed(ws.ynew), borrowed(ws.work), borrowed(ws.zero),
+                                borrowed(ws.form)))
     return phases, inertia, step, buffers

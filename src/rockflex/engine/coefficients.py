@@ -3,48 +3,125 @@
 Most steps of a record have its nominal length ``h``; their exact first-order-hold
 coefficients (:func:`~rockflex.model.first_order_hold.propagation_coefficients`) are the
 same in every step, so the kernel's fast path advances them as ``y ← E y + C0 u_0 + C1 u_1
-+ s CC`` and integrates the energy at Gauss nodes whose coefficients are precomputed too.
++ s CC``.
+
+The energy balance of such a step is in closed form too (:func:`work_forms`). Over the step
+every output is ``Re(o·y(t)) = ρ(t)·z`` with ``z = [Re y_0, Im y_0, u_0, u_1, s]`` (the
+coordinates at the step's start, the input at its ends, the pivot) and ``ρ(t)`` known, so the
+input work ``−∫ u(t) Re(o_P·y) dt`` and the damping work ``Σ_i c_i ∫ Re(v_i·y)² dt`` are
+quadratic forms ``zᵀ Q z`` whose matrices depend on the phase and ``h`` only. They are
+integrated once here, on the exact solution (Gauss–Legendre on panels short enough for
+round-off accuracy): the input work as two rows, O(m) a step, the damping work as a matrix read
+row by row within the band of its couplings — the rest phase's modes are uncoupled, so
+a step at rest costs O(m), and O(m²) rocking — with no quadrature node in the loop.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..model.first_order_hold import propagation_coefficients
-from ..model.hybrid import ROCK, Phases
+from ..model.hybrid import OUT_POWER, ROCK, Phases
 from .records import Step
 
-__all__ = ["GAUSS_NODES", "GAUSS_WEIGHTS", "ENERGY_PANEL_ANGLE", "nominal_step"]
+__all__ = ["GAUSS_NODES", "GAUSS_WEIGHTS", "ENERGY_PANEL_ANGLE", "FORM_PANEL_ANGLE", "FORM_NODES",
+           "FORM_DROP", "nominal_step", "work_forms"]
 
 GAUSS_NODES = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
-"""4-point Gauss–Legendre nodes on [−1, 1] (the energy quadrature)."""
+"""4-point Gauss–Legendre nodes on [−1, 1] (the general path's energy quadrature)."""
 GAUSS_WEIGHTS = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
 """Their weights."""
 
 ENERGY_PANEL_ANGLE = 0.5
-"""Largest |λ|·(panel width) of the energy quadrature."""
+"""Largest |λ|·(panel width) of the general path's energy quadrature."""
+
+FORM_NODES = 8
+"""Gauss–Legendre nodes per panel of the work forms' integration (once per system)."""
+FORM_PANEL_ANGLE = 0.25
+"""Largest |λ|·(panel width) there: a product of two coordinates turns by at most 0.5 rad per
+panel, which 8 nodes integrate to round-off."""
+FORM_DROP = 1e-15
+"""A row of the damping form is read only up to its last entry ``Q_rc`` above
+this fraction of its Cauchy–Schwarz bound ``√(Q_rr Q_cc)`` (round-off of an uncoupled pair):
+the work of the entries left out is below ``FORM_DROP`` of the step's diagonal damping terms."""
 
 
-def nominal_step(phases: Phases, h: float, energy: bool = True) -> Step:
+def nominal_step(phases: Phases, h: float, energy: bool = True, damping=None) -> Step:
     """The :class:`~rockflex.engine.records.Step` of one step of length h [s] in each
-    phase: ``E, C0, C1, CC`` (2, m), and the energy quadrature nodes ``EN, A0, A1, AC``
-    (2, G, m), ``GT`` (G,), ``GW`` (G,) (G = 0 without ``energy``: a run that does not
-    balance energy never reads them)."""
+    phase: ``E, C0, C1, CC`` (2, m), and with ``energy`` the work forms of
+    :func:`work_forms` (``damping``: the diagonal of the rocking-phase C, (k+1,)); without
+    it they are empty (a run that does not balance energy never reads them)."""
     lam, beta = phases.lam, phases.beta
     gam = np.zeros_like(beta)
     gam[ROCK] = phases.gam_rock
     n = lam.shape[1]
     E = np.zeros((2, n), complex)
     C0, C1, CC = np.zeros_like(E), np.zeros_like(E), np.zeros_like(E)
-    lam_max = np.abs(lam).max()
-    panels = int(lam_max * h / ENERGY_PANEL_ANGLE) + 1 if energy else 0
-    width = h / max(panels, 1)
-    GT = (np.arange(panels)[:, None] * width + 0.5 * width * (1.0 + GAUSS_NODES[None, :])).ravel()
-    GW = np.tile(0.5 * width * GAUSS_WEIGHTS, panels)
-    EN = np.zeros((2, GT.size, n), complex)
-    A0n, A1n, ACn = np.zeros_like(EN), np.zeros_like(EN), np.zeros_like(EN)
     for p in range(2):
         e, a0, a1, ac = propagation_coefficients(lam[p], beta[p], gam[p], [h], h)
         E[p], C0[p], C1[p], CC[p] = e[0], a0[0], a1[0], ac[0]
-        if energy:
-            EN[p], A0n[p], A1n[p], ACn[p] = propagation_coefficients(lam[p], beta[p], gam[p], GT, h)
-    return Step(float(h), E, C0, C1, CC, EN, A0n, A1n, ACn, GT, GW, GAUSS_NODES, GAUSS_WEIGHTS)
+    if energy:
+        hold, form, band = work_forms(phases, h, damping)
+    else:
+        hold, form, band = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros((2, 2, 0), np.int64)
+    return Step(float(h), E, C0, C1, CC, hold, form, band, GAUSS_NODES, GAUSS_WEIGHTS)
+
+
+def work_forms(phases: Phases, h: float, damping):
+    """The input- and damping-work forms of one step of length h [s] in each phase, in the
+    coordinates ``z = [Re y_1, Im y_1, …, Re y_m, Im y_m, u_0, u_1, s]`` (m = ``lam.shape[1]``):
+
+    - ``hold`` (2, 2, 2m+3): the step's input work is ``u_0 hold[p, 0]·z + u_1 hold[p, 1]·z``;
+    - ``damping`` (2, 2m+3, 2m+3): the symmetric damping form Q (the damping work ``zᵀ Q z``),
+      its coordinate block as an upper triangle with the off-diagonal entries doubled;
+    - ``band`` (2, 2, 2m) int64: row r of that triangle is read from column
+      ``band[p, 0, r] = r`` to ``band[p, 1, r]`` (the entries beyond are below
+      :data:`FORM_DROP`: the rest phase's modes are uncoupled, so its block is 2×2-diagonal).
+
+    A dense phase (expm fallback) has zero forms: it never takes the fast path."""
+    m = phases.lam.shape[1]
+    hold = np.zeros((2, 2, 2 * m + 3))
+    form = np.zeros((2, 2 * m + 3, 2 * m + 3))
+    band = np.zeros((2, 2, 2 * m), np.int64)
+    for p in range(2):
+        if (phases.Z_rock if p == ROCK else phases.Z_rest).shape[0] > 0:
+            continue
+        hold[p], form[p] = phase_forms(phases, p, h, np.asarray(damping, float))
+        d = np.sqrt(np.abs(np.diag(form[p])))
+        block = form[p, :2 * m, :2 * m]
+        kept = np.triu(np.abs(block) > FORM_DROP * np.outer(d[:2 * m], d[:2 * m]))
+        for r in range(2 * m):
+            cols = np.flatnonzero(kept[r])
+            band[p, :, r] = (r, cols[-1] + 1) if cols.size else (r, r)
+        form[p, :2 * m, :2 * m] = np.triu(block) * (2.0 - np.eye(2 * m))    # each pair once
+    return hold, form, band
+
+
+def phase_forms(phases: Phases, p: int, h: float, damping):
+    """The input rows ``hold`` (2, 2m+3) and the dense symmetric damping form ``Q_d``
+    (2m+3, 2m+3) of phase p (:func:`work_forms`), integrated on the exact solution at
+    Gauss–Legendre nodes."""
+    lam, m = phases.lam[p], phases.lam.shape[1]
+    gam = phases.gam_rock if p == ROCK else np.zeros(m, complex)
+    nodes, weights = np.polynomial.legendre.leggauss(FORM_NODES)
+    panels = int(np.abs(lam).max() * h / FORM_PANEL_ANGLE) + 1
+    width = h / panels
+    t = (np.arange(panels)[:, None] * width + 0.5 * width * (1.0 + nodes[None, :])).ravel()
+    w = np.tile(0.5 * width * weights, panels)
+    E, A0, A1, AC = propagation_coefficients(lam, phases.beta[p], gam, t, h)
+    nk = phases.V.shape[1] // 2
+
+    def rho(o):                      # (T, 2m+3): Re(o·y(t)) = rho(t)·z
+        oE = o[None, :] * E
+        r = np.empty((t.size, 2 * m + 3))
+        r[:, 0:2 * m:2], r[:, 1:2 * m:2] = oE.real, -oE.imag
+        r[:, 2 * m], r[:, 2 * m + 1], r[:, 2 * m + 2] = (A0 @ o).real, (A1 @ o).real, (AC @ o).real
+        return r
+
+    r_pow = rho(phases.outputs[p, OUT_POWER])
+    hold = -np.stack([(w * (1.0 - t / h)) @ r_pow, (w * t / h) @ r_pow])     # P_in = −u(t) Re(o_P·y)
+    Q_d = np.zeros((2 * m + 3, 2 * m + 3))
+    for i in range(1, nk):           # θ̇ (i = 0) has no damping
+        if damping[i] != 0.0:
+            r = rho(phases.V[p, nk + i])
+            Q_d += damping[i] * ((r * w[:, None]).T @ r)
+    return hold, Q_d

@@ -1,10 +1,12 @@
 """The energy balance of a run (compiled): the work of the ground and of damping over a
-(sub)step by Gauss quadrature on the exact solution, and the kinetic energy at impacts.
+(sub)step — a nominal step in closed form (the Step's quadratic forms), any other by Gauss
+quadrature on the exact solution — and the kinetic energy at impacts.
 
 The input power is ``P_in = −ü_g eᵀż`` (``OUT_POWER``), the damping power ``żᵀ C ż``
 with the rocking-phase C's diagonal (the only damping of the modal coordinates); θ̇ has
-no damping, so its term is skipped. Each function returns ``(∫ P_in, ∫ P_d, ∫ |P_in|)``;
-the kernel adds them up with :func:`add_work`.
+no damping, so its term is skipped. Each function returns ``(∫ P_in, ∫ P_d, |∫ P_in|)``;
+the kernel adds them up with :func:`add_work` (the last, summed over the (sub)steps, is the
+gross input work: the scale of the balance).
 """
 from __future__ import annotations
 
@@ -14,12 +16,12 @@ from .coefficients import ENERGY_PANEL_ANGLE
 from .propagation import advance, dot_re
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
-__all__ = ["energy_quadrature", "fast_energy", "kinetic", "add_work"]
+__all__ = ["energy_quadrature", "form_work", "kinetic", "add_work"]
 
 
 @njit(cache=True)
 def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, nodes, weights, work):
-    """∫ input power, ∫ damping power and ∫ |input power| over (0, τ) by 4-point
+    """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by 4-point
     Gauss–Legendre on the exact solution (``power_row``: the OUT_POWER row, ``Vvel`` the
     velocity rows of V), on panels short enough that the fastest mode
     turns by at most ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
@@ -32,7 +34,6 @@ def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, node
     width = tau / panels
     w_in = 0.0
     w_d = 0.0
-    w_abs = 0.0
     nv = damp.size
     for pnl in range(panels):
         left = pnl * width
@@ -40,39 +41,43 @@ def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, node
             t = left + 0.5 * width * (1.0 + nodes[g])
             advance(prop, sgn, y0, t, uc, slope, work)
             u = uc + slope * t
-            pin = -u * dot_re(power_row, work)
-            w_in += 0.5 * width * weights[g] * pin
-            w_abs += 0.5 * width * weights[g] * abs(pin)
+            w_in -= 0.5 * width * weights[g] * u * dot_re(power_row, work)
             pd = 0.0
             for i in range(1, nv):
                 v = dot_re(Vvel[i], work)
                 pd += damp[i] * v * v
             w_d += 0.5 * width * weights[g] * pd
-    return w_in, w_d, w_abs
+    return w_in, w_d, abs(w_in)
 
 
 @njit(cache=True)
-def fast_energy(EN, A0, A1, AC, GT, GW, sgn, y, u0, u1, h, power_row, Vvel, damp, work):
-    """∫ input power, ∫ damping power and ∫ |input power| over one nominal step, at
-    precomputed quadrature nodes (times GT, weights GW; ``EN, A0, A1, AC`` the step to
-    them, ``power_row`` the OUT_POWER row, ``Vvel`` the velocity rows of V)."""
-    w_in = 0.0
-    w_abs = 0.0
+def form_work(hold, form, band, y, u0, u1, sgn, z):
+    """∫ input power, ∫ damping power and |∫ input power| over one nominal step from y, in
+    closed form: the Step's forms of ``z = [Re y_1, Im y_1, …, u_0, u_1, s]``
+    (:func:`~rockflex.engine.coefficients.work_forms`; row r of the damping form's coordinate
+    block read within ``band[:, r]``; ``z`` the scratch of the coordinates)."""
+    n = band.shape[1]
+    for j in range(n >> 1):               # z ← [Re y_1, Im y_1, …]: the coordinates of the forms
+        z[2 * j] = y[j].real
+        z[2 * j + 1] = y[j].imag
+    f = hold.shape[1] - 3
+    p0 = hold[0, f] * u0 + hold[0, f + 1] * u1 + hold[0, f + 2] * sgn
+    p1 = hold[1, f] * u0 + hold[1, f + 1] * u1 + hold[1, f + 2] * sgn
     w_d = 0.0
-    nv = damp.size
-    for g in range(GW.size):
-        for i in range(EN.shape[1]):
-            work[i] = EN[g, i] * y[i] + A0[g, i] * u0 + A1[g, i] * u1 + sgn * AC[g, i]
-        u = u0 + (u1 - u0) * (GT[g] / h)
-        pd = 0.0
-        for i in range(1, nv):
-            v = dot_re(Vvel[i], work)
-            pd += damp[i] * v * v
-        pin = -u * dot_re(power_row, work)
-        w_in += GW[g] * pin
-        w_abs += GW[g] * abs(pin)
-        w_d += GW[g] * pd
-    return w_in, w_d, w_abs
+    for r in range(n):
+        row = form[r]
+        zr = z[r]
+        p0 += hold[0, r] * zr
+        p1 += hold[1, r] * zr
+        acc = 2.0 * (row[f] * u0 + row[f + 1] * u1 + row[f + 2] * sgn)
+        for c in range(band[0, r], band[1, r]):
+            acc += row[c] * z[c]
+        w_d += zr * acc
+    Qf0, Qf1, Qf2 = form[f], form[f + 1], form[f + 2]
+    w_d += (Qf0[f] * u0 + 2.0 * (Qf0[f + 1] * u1 + Qf0[f + 2] * sgn)) * u0
+    w_d += (Qf1[f + 1] * u1 + 2.0 * Qf1[f + 2] * sgn) * u1 + Qf2[f + 2] * sgn * sgn
+    w_in = u0 * p0 + u1 * p1
+    return w_in, w_d, abs(w_in)
 
 
 @njit(cache=True, forceinline=True)

@@ -28,7 +28,7 @@ from numba import njit
 
 from ..model.hybrid import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, REST, ROCK
 from .borrow import borrowed_records
-from .energy import add_work, energy_quadrature, fast_energy
+from .energy import add_work, energy_quadrature, form_work
 from .events import EVENTS_FULL, GUARD_IMPACT, GUARD_OVERTURN, GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT, OK
 from .guards import bounce_return, first_crossing, guard, hermite_may_cross
 from .propagation import advance, dot_re, fast_step_outputs, flush_tiny_parts, to_state
@@ -93,7 +93,7 @@ def run(time, accel, phases, contact, inertia, step, buffers):
         n_ev, mode = lift_off(W_rock, buf.events, buf.counts, n_ev, time[0], -np.sign(g_prev), x, y, nk,
                               mode)
     p = mode.phase
-    ph = phase_views(phases, step, buf.workspace.zero, nk, p)
+    ph = phase_views(phases, step, buf, nk, p)
     done = record_sample(buf, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph.rows)
     th1 = roof1 = vb1 = 0.0                            # θ, roof displacement, base shear at the end
     for j in range(time.size - 1):
@@ -106,7 +106,7 @@ def run(time, accel, phases, contact, inertia, step, buffers):
         while True:
             if mode.phase != p:                        # the phase's views, only when it changes
                 p = mode.phase
-                ph = phase_views(phases, step, buf.workspace.zero, nk, p)
+                ph = phase_views(phases, step, buf, nk, p)
             if tc == 0.0 and nominal and ph.fastable and not mode.fresh:
                 fast, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, inertia, step, buf, mode,
                                                                 g_prev, r_prev, u0, u1, h, slope)
@@ -137,17 +137,16 @@ def run(time, accel, phases, contact, inertia, step, buffers):
 
 
 @njit(cache=True, forceinline=True)
-def phase_views(phases, step, zero, nk, p):
+def phase_views(phases, step, buf, nk, p):
     """The :class:`~rockflex.engine.records.PhaseView` of phase p: its live arrays (the
     first ``m = sizes[p]`` entries; ``zero``: the rest phase's γ)."""
     m = phases.sizes[p]
-    gam = phases.gam_rock[:m] if p == ROCK else zero[:m]
+    gam = phases.gam_rock[:m] if p == ROCK else buf.workspace.zero[:m]
     Z = phases.Z_rock if p == ROCK else phases.Z_rest
     prop = Propagator(phases.lam[p, :m], phases.beta[p, :m], gam, Z)
     nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m],
                      phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
-    ev = EnergyView(step.EN[p, :, :m], step.A0[p, :, :m], step.A1[p, :, :m], step.AC[p, :, :m],
-                    phases.V[p, nk:, :m])
+    ev = EnergyView(step.hold[p], step.damping[p], step.band[p, :, :2 * m], phases.V[p, nk:, :m])
     return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0)
 
 
@@ -179,8 +178,7 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
     if suspect:
         return False, mode, g_prev, r_prev, th1, roof1, vb1
     if buf.energy:
-        add_work(buf.work, fast_energy(ev.EN, ev.A0, ev.A1, ev.AC, step.GT, step.GW, sgn, ws.y, u0, u1, h,
-                                       rows[OUT_POWER], ev.Vvel, inertia.damping, ws.work))
+        add_work(buf.work, form_work(ev.hold, ev.damping, ev.band, ws.y, u0, u1, sgn, ws.form))
     for i in range(m):
         ws.y[i] = ws.ynew[i]
     return True, mode, g1, r1, th1, roof1, vb1

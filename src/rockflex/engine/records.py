@@ -63,20 +63,18 @@ class Inertia(NamedTuple):
 class Step(NamedTuple):
     """One nominal step of length ``h`` in each phase, precomputed
     (:func:`~rockflex.engine.coefficients.nominal_step`): ``y ← E y + C0 u_0 + C1 u_1 + s CC``;
-    the same to the G energy quadrature nodes of the step; and the Gauss rule of the
-    general path's energy quadrature."""
+    the step's input and damping work as quadratic forms of ``z = [Re y_1, Im y_1, …, u_0, u_1, s]``
+    (:func:`~rockflex.engine.coefficients.work_forms`; empty without energy); and the Gauss
+    rule of the general path's energy quadrature."""
 
     h: float                 # nominal step [s]
     E: np.ndarray            # (2, m) complex
     C0: np.ndarray           # (2, m) complex
     C1: np.ndarray           # (2, m) complex
     CC: np.ndarray           # (2, m) complex
-    EN: np.ndarray           # (2, G, m) complex: E to the quadrature nodes (G = 0 without energy)
-    A0: np.ndarray           # (2, G, m) complex
-    A1: np.ndarray           # (2, G, m) complex
-    AC: np.ndarray           # (2, G, m) complex
-    GT: np.ndarray           # (G,) node times in the step [s]
-    GW: np.ndarray           # (G,) node weights [s]
+    hold: np.ndarray         # (2, 2, 2m+3): the input work is u_0 hold[p, 0]·z + u_1 hold[p, 1]·z
+    damping: np.ndarray      # (2, 2m+3, 2m+3): the damping form Q (its coordinate block a doubled triangle)
+    band: np.ndarray         # (2, 2, 2m) int64: row r of its coordinate block is read in columns [lo, hi)
     nodes: np.ndarray        # (4,) Gauss–Legendre nodes on [−1, 1]
     weights: np.ndarray      # (4,) their weights
 
@@ -91,12 +89,13 @@ class Events(NamedTuple):
 
 
 class Workspace(NamedTuple):
-    """Scratch coordinates of the loop, (m,) complex each."""
+    """Scratch coordinates of the loop, (m,) complex each (``form`` aside)."""
 
     y: np.ndarray            # the state in the current phase's eigenbasis
     ynew: np.ndarray         # ... at the end of the (sub)step or at its event
     work: np.ndarray         # scratch of the guard and energy evaluations
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
+    form: np.ndarray         # (2m,) float: [Re y_1, Im y_1, …] (the energy balance's work forms)
 
 
 class Buffers(NamedTuple):
@@ -139,13 +138,12 @@ class NominalView(NamedTuple):
 
 
 class EnergyView(NamedTuple):
-    """The same phase's nominal step to the energy nodes and its velocity rows (what the
+    """The same phase's work forms of the nominal step and its velocity rows (what the
     energy balance reads)."""
 
-    EN: np.ndarray           # (G, m')
-    A0: np.ndarray
-    A1: np.ndarray
-    AC: np.ndarray
+    hold: np.ndarray         # (2, 2m+3) the input-work rows
+    damping: np.ndarray      # (2m+3, 2m+3) the damping form
+    band: np.ndarray         # (2, 2m') where its rows start and end
     Vvel: np.ndarray         # (k+1, m') velocity rows of V (ż = Re(Vvel y))
 
 
@@ -195,7 +193,7 @@ def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: b
     """Zeroed :class:`Buffers` for a record of ``samples`` samples, ``m`` coordinates, state
     size ``n`` and room for ``cap`` events."""
     events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
-    workspace = Workspace(*(np.zeros(m, complex) for _ in range(4)))
+    workspace = Workspace(*(np.zeros(m, complex) for _ in range(4)), np.zeros(2 * m))
     kept = samples if store else 1
     return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
                    np.zeros(3), np.zeros(3, np.int64), np.zeros(4), workspace)

@@ -1,0 +1,106 @@
+"""The energy balance in closed form (the nominal step's work forms): each form against an
+independent integration of the physical state, and whole runs balanced to 1e-9."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import rockflex as rf
+from rockflex.engine.energy import form_work
+from rockflex.model.hybrid import OUT_POWER, REST, ROCK
+from rockflex.simulate import step_coefficients
+
+
+def stiff_tall_foundation():
+    """25 stories, T₁ = 0.05 s: the stiffest building of the issue (fast modes, λh ≫ 1)."""
+    b = rf.uniform_building("shear", 25, 0.05, damping=0.05)
+    return rf.Foundation(b, b.modes.effective_height[0] / 5.0, 5e5)
+
+
+SYSTEMS = {
+    "foundation-full": lambda: rf.HybridSystem(rf.load_system("section4-foundation"), 10),
+    "podium-surrogate": lambda: rf.HybridSystem(rf.load_system("section4-podium"), 1),
+    "stiff-tall": lambda: rf.HybridSystem(stiff_tall_foundation(), 25),
+}
+
+
+def reference_work(hs, p, x0, u0, u1, s, h):
+    """∫ −u(t) P-row·x dt and ∫ żᵀ C ż dt over one step, integrated with the state itself
+    (DOP853 at rtol 1e-13 on ẋ = A x + b_g u(t) + s b_r in physical coordinates: no
+    eigenbasis, no first-order hold)."""
+    n, nk = hs.state_size, hs.modes + 1
+    A, bg = hs.A[p], hs.b_ground[p]
+    br = hs.b_rock if p == ROCK else np.zeros(n)
+    row, c = hs.outputs[p, OUT_POWER], hs.damping_diag
+
+    def f(t, w):
+        x = w[:n]
+        u = u0 + (u1 - u0) * t / h
+        zd = x[nk:]
+        return np.concatenate([A @ x + bg * u + s * br, [-u * (row @ x), zd @ (c * zd)]])
+
+    sol = solve_ivp(f, (0.0, h), np.concatenate([x0, [0.0, 0.0]]), method="DOP853", rtol=1e-13,
+                    atol=1e-300)
+    return sol.y[n, -1], sol.y[n + 1, -1]
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("p", [REST, ROCK])
+def test_nominal_step_work_forms_equal_an_independent_integration(name, p):
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
+        pytest.skip("a dense phase never takes the fast path")
+    h = 0.01
+    step = step_coefficients(hs, h, True)
+    n, nk, m = hs.state_size, hs.modes + 1, ph.lam.shape[1]
+    rng = np.random.default_rng(7 + p)
+    scale = np.concatenate([np.full(nk, 1e-3), np.full(nk, 1e-2)])
+    for _ in range(3):
+        x0 = rng.standard_normal(n) * scale
+        if p == REST:
+            x0[0] = x0[nk] = 0.0                    # at rest θ = θ̇ = 0
+        y0 = np.zeros(m, complex)
+        y0[:ph.sizes[p]] = (ph.W[p] @ x0)[:ph.sizes[p]]
+        np.testing.assert_allclose((ph.V[p] @ y0).real, x0, rtol=0, atol=1e-12 * np.abs(x0).max())
+        u0, u1 = rng.standard_normal(2) * 3.0
+        s = 1.0 if p == ROCK else 0.0
+        w_in, w_d, w_abs = form_work(step.hold[p], step.damping[p], step.band[p, :, :2 * ph.sizes[p]], y0,
+                                     u0, u1, s, np.zeros(2 * m))
+        ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, h)
+        assert w_in == pytest.approx(ref_in, rel=1e-9, abs=1e-12 * abs(ref_d))
+        assert w_d == pytest.approx(ref_d, rel=1e-9)
+        assert w_abs == abs(w_in)
+        assert w_d > 0.0
+
+
+def test_work_forms_are_not_read_past_their_couplings_at_rest():
+    """The rest phase's modes are uncoupled: its damping form is read in 2×2 blocks (O(m) a
+    step), the rocking phase's in full (O(m²))."""
+    hs = SYSTEMS["foundation-full"]()
+    ph = hs.kernel_arrays()
+    step = step_coefficients(hs, 0.01, True)
+    widths = step.band[:, 1] - step.band[:, 0]
+    assert widths[REST, :2 * ph.sizes[REST]].max() <= 2
+    assert widths[ROCK, 0] == 2 * ph.sizes[ROCK]
+
+
+def noise_record(duration, pga, dt=0.01, seed=3):
+    rng = np.random.default_rng(seed)
+    a = np.convolve(rng.standard_normal(int(duration / dt) + 1), np.hanning(15), "same")
+    return rf.Record(np.arange(a.size) * dt, a * pga * 9.81 / np.abs(a).max())
+
+
+@pytest.mark.parametrize("make, record", [
+    (lambda: rf.load_system("section4-foundation"), lambda: rf.get_record("El Centro")),
+    (lambda: rf.load_system("section4-podium"), lambda: rf.get_record("Northridge")),
+    (stiff_tall_foundation, lambda: noise_record(20.0, 0.6)),
+    (lambda: rf.load_system("section4-podium"), lambda: noise_record(60.0, 0.35)),
+])
+@pytest.mark.parametrize("model", ["surrogate", "full"])
+def test_runs_balance_energy_to_1e_9(make, record, model):
+    system, rec = make(), record()
+    r = rf.simulate(system, rec, model=model, series=False)
+    assert r.uplifts > 0
+    assert r.energy_balance_error < 1e-9, r.energy
+    # the gross input work is the step-wise |∫ P_in|: at least |W_in|
+    assert r.energy["gross_input_work"] >= abs(r.energy["input_work"])
