@@ -1,34 +1,132 @@
-"""Engine benchmark: steps per second of the surrogate (k = 1) and of the full 10-story
-model, and the time ratio against the solve_ivp reference (tests/reference.py) on the
-same runs. Not a test: prints a table. Medians over repeats, all in one process.
+"""Engine benchmark, side by side in one process (medians of interleaved repeats):
 
-    python benchmarks/engine.py [--repeats 5] [--reference-seconds 12]
+1. the default call (series and energy on) against the energy-off call, steps/s, on El
+   Centro repeated 20× and on a 3,000 s band-limited noise record at 0.35 g (heavy rocking),
+   for the surrogate (k = 1) and the full 10-story model of both section-4 systems
+   (target: default ≤ 1.3× energy-off);
+2. each beside its floor: a tight compiled loop doing only one complex multiply-add per
+   carried coordinate plus the input terms per step — the fraction of the floor reached;
+3. the energy-off engine against another rockflex (``--baseline SRC``, e.g. the ``src`` of a
+   worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster);
+4. the full 10-story model's default call against the solve_ivp reference
+   (tests/reference.py) on the same two records (target ≥ 1000×). The reference runs on the
+   first ``--reference-seconds`` of each record and its time is scaled to the whole record
+   by the number of samples (it is restarted at every sample, so its cost per sample is
+   nearly constant); the printed peaks compare the two on that leading window.
+
+    python benchmarks/engine.py [--repeats 5] [--baseline /path/to/other/src]
 """
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import shutil
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
+from scipy import signal
 
 import rockflex as rf
-from rockflex.simulate import run_hybrid
 
+RUN_HYBRID = sys.modules["rockflex.simulate"].run_hybrid
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import reference_response  # noqa: E402
 
+SYSTEMS = ("section4-foundation", "section4-podium")
 
-def median_time(fn, repeats):
-    fn()                                                   # warm-up (numba cache, allocations)
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+
+def noise_record(duration=3000.0, pga=0.35, dt=0.01, band=(0.3, 8.0), seed=15):
+    """Band-limited (Butterworth, ``band`` Hz) Gaussian noise scaled to ``pga`` [g]."""
+    rng = np.random.default_rng(seed)
+    sos = signal.butter(4, band, btype="bandpass", fs=1.0 / dt, output="sos")
+    a = signal.sosfiltfilt(sos, rng.standard_normal(int(round(duration / dt)) + 1))
+    return rf.Record(np.arange(a.size) * dt, a * pga * 9.81 / np.abs(a).max())
+
+
+def records(copies):
+    el = rf.get_record("El Centro")
+    return {f"El Centro x{copies}": rf.Record(np.arange(el.npts * copies) * el.dt,
+                                              np.tile(el.acceleration, copies)),
+            "noise 3000 s 0.35 g": noise_record()}
+
+
+def interleaved(fns, repeats):
+    """Median seconds of each callable, run in turns (one warm-up each first)."""
+    for f in fns.values():
+        f()
+    times = {k: [] for k in fns}
+    for i in range(repeats):
+        for k in (list(fns) if i % 2 == 0 else list(fns)[::-1]):
+            t = time.perf_counter()
+            fns[k]()
+            times[k].append(time.perf_counter() - t)
+    return {k: statistics.median(v) for k, v in times.items()}
+
+
+@njit(cache=True)
+def floor_loop(E, C0, C1, y, accel):
+    """The floor of a step: y ← E y + C0 u_0 + C1 u_1, one complex multiply-add per coordinate
+    plus the input terms."""
+    for j in range(accel.size - 1):
+        u0, u1 = accel[j], accel[j + 1]
+        for i in range(y.size):
+            y[i] = E[i] * y[i] + C0[i] * u0 + C1[i] * u1
+    return y[0]
+
+
+def floor_seconds(hs, rec, repeats):
+    """The floor loop's median time over the record, with the rocking phase's live coordinates."""
+    m = int(hs.kernel_arrays().sizes.max())
+    rng = np.random.default_rng(0)
+    E = np.exp((rng.standard_normal(m) * 0.01 - 0.1j) * 0.01 * np.arange(1, m + 1))
+    C0, C1 = rng.standard_normal(m) + 0j, rng.standard_normal(m) + 0j
+    y = np.zeros(m, complex)
+    return interleaved({"floor": lambda: floor_loop(E, C0, C1, y, rec.acceleration)}, repeats)["floor"]
+
+
+def load_baseline(src):
+    """Another rockflex's ``run_hybrid`` and ``HybridSystem``, from a copy of its ``src`` loaded
+    under another package name (its numba cache apart from ours)."""
+    tmp = Path(tempfile.mkdtemp(prefix="rockflex-baseline-"))
+    shutil.copytree(Path(src) / "rockflex", tmp / "rockflex_baseline",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    pkg = tmp / "rockflex_baseline"
+    spec = importlib.util.spec_from_file_location("rockflex_baseline", pkg / "__init__.py",
+                                                  submodule_search_locations=[str(pkg)])
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["rockflex_baseline"] = mod
+    spec.loader.exec_module(mod)
+    return mod, sys.modules["rockflex_baseline.simulate"].run_hybrid
+
+
+def speed_table(recs, repeats, baseline):
+    print(f"{'record':20s} {'system':20s} {'model':9s} {'default/s':>10s} {'off/s':>10s} {'def/off':>8s} "
+          f"{'floor/s':>10s} {'off/floor':>9s} {'def/floor':>9s}"
+          + (f" {'base/off':>9s}" if baseline else ""))
+    for rname, rec in recs.items():
+        for name in SYSTEMS:
+            s = rf.load_system(name)
+            for label, k in (("surrogate", 1), ("full", s.building.stories)):
+                hs = rf.HybridSystem(s, k)
+                fns = {"default": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=True, energy=True),
+                       "off": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=False, energy=False)}
+                if baseline:
+                    mod, base_run = baseline
+                    hb = mod.HybridSystem(mod.load_system(name), k)
+                    rb = mod.Record(rec.time, rec.acceleration)
+                    fns["base"] = lambda hb=hb, rb=rb, f=base_run: f(hb, rb, series=False, energy=False)
+                t = interleaved(fns, repeats)
+                t_floor = floor_seconds(hs, rec, repeats)
+                steps = rec.npts - 1
+                line = (f"{rname:20s} {name:20s} {label:9s} {steps / t['default']:10.3g} "
+                        f"{steps / t['off']:10.3g} {t['default'] / t['off']:8.2f} {steps / t_floor:10.3g} "
+                        f"{t_floor / t['off']:9.2f} {t_floor / t['default']:9.2f}")
+                print(line + (f" {t['base'] / t['off']:9.2f}" if baseline else ""), flush=True)
 
 
 def base_dict(s):
@@ -38,54 +136,47 @@ def base_dict(s):
             "column_half_width": s.column_half_width, "column_mass": s.column_mass, "cap_mass": s.cap_mass}
 
 
+def reference_table(recs, repeats, seconds):
+    print(f"{'record':20s} {'system':20s} {'rockflex [s]':>12s} {'reference [s]':>13s} {'ratio':>8s} "
+          f"{'|Δθ_max|/θ_max':>15s} {'|Δu_max|/u_max':>15s}  (reference: first {seconds:g} s, scaled)")
+    for rname, rec in recs.items():
+        m = min(rec.npts, int(round(seconds / (rec.time[1] - rec.time[0]))) + 1)
+        head = rf.Record(rec.time[:m], rec.acceleration[:m])
+        for name in SYSTEMS:
+            s = rf.load_system(name)
+            b = s.building
+            hs = rf.HybridSystem(s, b.stories)
+            t_ours = interleaved({"ours": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec)}, repeats)["ours"]
+            ours = RUN_HYBRID(hs, head, series=False)
+            t0 = time.perf_counter()
+            ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, base_dict(s),
+                                     head.time, head.acceleration, rest_velocity=hs.rest_velocity,
+                                     rest_amplitude=hs.rest_amplitude)
+            t_ref = (time.perf_counter() - t0) * (rec.npts - 1) / (m - 1)
+            dth = abs(ours.theta_max - ref["theta_max"]) / ref["theta_max"]
+            du = abs(ours.roof_displacement_max - ref["roof_displacement_max"]) / ref["roof_displacement_max"]
+            print(f"{rname:20s} {name:20s} {t_ours:12.4g} {t_ref:13.4g} {t_ref / t_ours:8.0f} {dth:15.1e} "
+                  f"{du:15.1e}", flush=True)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--copies", type=int, default=20, help="El Centro repeated this many times for steps/s")
-    ap.add_argument("--reference-seconds", type=float, default=12.0)
+    ap.add_argument("--copies", type=int, default=20, help="El Centro repeated this many times")
+    ap.add_argument("--baseline", help="the src directory of another rockflex (its energy-off engine "
+                                       "is timed beside ours)")
+    ap.add_argument("--reference-seconds", type=float, default=30.0)
+    ap.add_argument("--no-reference", action="store_true", help="skip the solve_ivp comparison")
     args = ap.parse_args(argv)
-
-    el = rf.get_record("El Centro")
-    long = rf.Record(np.arange(el.npts * args.copies) * el.dt, np.tile(el.acceleration, args.copies))
-    print(f"steps/s: El Centro (dt {el.dt} s) repeated {args.copies}× = {long.npts} samples, "
-          f"peaks only (series=False, energy=False), median of {args.repeats}")
-    print(f"{'system':22s} {'model':10s} {'steps/s':>10s} {'uplifts':>8s} {'impacts':>8s}")
-    rows = {}
-    for name in ("section4-foundation", "section4-podium"):
-        s = rf.load_system(name)
-        for label, k in (("surrogate", 1), ("full", s.building.stories)):
-            hs = rf.HybridSystem(s, k)
-            r = run_hybrid(hs, long, series=False, energy=False)
-            t = median_time(lambda hs=hs: run_hybrid(hs, long, series=False, energy=False), args.repeats)
-            rows[(name, label)] = long.npts / t
-            print(f"{name:22s} {label:10s} {long.npts / t:10.3g} {r.uplifts:8d} {r.impacts:8d}")
-
-    print()
-    print(f"against the solve_ivp reference (DOP853, rtol 1e-10, restarted at every sample), "
-          f"Northridge and El Centro, first {args.reference_seconds:g} s, full model:")
-    print(f"{'system':22s} {'record':12s} {'rockflex [s]':>12s} {'reference [s]':>13s} {'ratio':>8s} "
-          f"{'|Δθ_max|/θ_max':>15s} {'|Δu_max|/u_max':>15s}")
-    for name in ("section4-foundation", "section4-podium"):
-        s = rf.load_system(name)
-        b = s.building
-        for rname in ("El Centro", "Northridge"):
-            rec0 = rf.get_record(rname)
-            m = int(round(args.reference_seconds / rec0.dt)) + 1
-            rec = rf.Record(rec0.time[:m], rec0.acceleration[:m])
-            hs = rf.HybridSystem(s, b.stories)
-            ours = run_hybrid(hs, rec, series=False, energy=False)
-            t_ours = median_time(lambda hs=hs, rec=rec: run_hybrid(hs, rec, series=False, energy=False),
-                                 args.repeats)
-            t0 = time.perf_counter()
-            ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, base_dict(s), rec.time,
-                                     rec.acceleration, rest_velocity=hs.rest_velocity,
-                                     rest_amplitude=hs.rest_amplitude)
-            t_ref = time.perf_counter() - t0
-            dth = abs(ours.theta_max - ref["theta_max"]) / ref["theta_max"]
-            du = abs(ours.roof_displacement_max - ref["roof_displacement_max"]) / ref["roof_displacement_max"]
-            print(f"{name:22s} {rname:12s} {t_ours:12.4g} {t_ref:13.4g} {t_ref / t_ours:8.0f} {dth:15.1e} "
-                  f"{du:15.1e}")
-    return rows
+    recs = records(args.copies)
+    baseline = load_baseline(args.baseline) if args.baseline else None
+    print(f"steps/s, medians of {args.repeats} interleaved repeats; default = series and energy on; "
+          f"off = series and energy off" + ("; base = the baseline's energy-off call" if baseline else ""))
+    speed_table(recs, args.repeats, baseline)
+    if not args.no_reference:
+        print("\nfull model, default call, against the solve_ivp reference (DOP853, rtol 1e-10, restarted "
+              "at every sample):")
+        reference_table(recs, max(1, args.repeats // 2), args.reference_seconds)
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ def reference_work(hs, p, x0, u0, u1, s, h):
         return np.concatenate([A @ x + bg * u + s * br, [-u * (row @ x), zd @ (c * zd)]])
 
     sol = solve_ivp(f, (0.0, h), np.concatenate([x0, [0.0, 0.0]]), method="DOP853", rtol=1e-13,
-                    atol=1e-300)
+                    atol=1e-20)
     return sol.y[n, -1], sol.y[n + 1, -1]
 
 

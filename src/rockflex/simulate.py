@@ -86,8 +86,8 @@ class Response:
     uplifts, impacts : event counts
     events : list of :class:`Event`
     energy_balance_error : relative error of input work = kinetic + strain + gravity +
-        damping + impact losses, relative to the gross input work ∫|P_in| dt (None when
-        ``energy=False``)
+        damping + impact losses, relative to the gross input work Σ|∫P_in dt| (the input
+        work summed step by step in absolute value; None when ``energy=False``)
     energy : dict of the terms [J]
     warnings : list of numerical warnings (also issued as :class:`NumericalWarning`)
     """
@@ -306,7 +306,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         energy_terms = {"input_work": w_in, "kinetic": kin, "potential": pot, "damping": w_d,
                         "impact_loss": loss}
         residual = kin + pot + w_d + loss - w_in
-        # scale: the gross work ∫|P_in|dt (≥ |W_in|; never ~0 while anything moved)
+        # scale: the gross work Σ_steps |∫P_in dt| (≥ |W_in|; never ~0 while anything moved)
         scale = max(w_gross, abs(w_in), kin + abs(pot) + w_d + abs(loss), 1e-300)
         err = abs(residual) / scale
         energy_terms["gross_input_work"] = w_gross
