@@ -45,6 +45,19 @@ Podium (N_c columns of half height H, half width B, mass m_c; cap beam mass m_b)
     alpha = atan(B / H).  If the post-impact |theta'| < ``rest_velocity`` the podium comes
     to rest (theta' <- 0, u' kept).
 
+Gravity (P-Δ), ``gravity="p-delta"``
+-------------------------------------
+The quadratic terms of the gravity potential the equations above drop (Acikgoz &
+DeJong 2014, linearized).  Story ``j`` (height ``dh_j``, weight above it
+``N_j = g sum_{i>=j} m_i``) is a chord between floors: its drift ``d_j = u_j - u_{j-1}``
+lowers everything above by ``d_j^2 / (2 dh_j)``, which replaces ``k`` by
+``k - D^T diag(N_j / dh_j) D`` (``D`` the drift matrix) in every phase.  On a foundation
+the floors tilt with the base: the potential holds ``-g theta sum_i m_i u_i``, i.e.
+``K[theta, u] = K[u, theta] = -g m`` while rocking, and ``M_o`` gains ``-g m^T u``;
+``theta_ov`` is then the static equilibrium of the rocking phase, ``-(K^-1 [M_r; 0])_0``.
+A podium's cap translates without rotating: the story term only.  The base shear stays
+``iota^T k u`` with the elastic ``k``.
+
 Hybrid logic
 ------------
 * Uplift guard (at rest): ``|M_o| > M_r``.  It is checked at once whenever a rest phase
@@ -144,6 +157,8 @@ class _Model:
     e: dict
     H: float | None = None  # podium column half height
     M_theta: float | None = None  # podium mass term M_theta
+    k_dyn: np.ndarray | None = None  # stiffness in the equations (k, or k - k_G with P-Delta)
+    tilt: np.ndarray | None = None  # K[theta, u] (-g m on a foundation with P-Delta)
 
     @property
     def n(self) -> int:
@@ -156,15 +171,24 @@ class _Model:
         u, v = y[1:n + 1], y[n + 2:]
         # Eq 1 solved for the relative accelerations; m (u'' + iota ag) is then the
         # absolute inertia force -(c u' + k u), written without the cancellation.
-        inertia_force = -(self.c @ v + self.k @ u)  # = m (u'' + iota ag)
+        inertia_force = -(self.c @ v + self.k_dyn @ u)  # = m (u'' + iota ag)
         if self.kind == "foundation":
-            return float(self.h @ inertia_force)  # h^T m (u'' + iota ag)
+            return float(self.h @ inertia_force + self.tilt @ u)  # h^T m (u'' + iota ag) [- g m^T u]
         udd = inertia_force / self.m - ag  # relative accelerations u''
         H, M_theta = self.H, self.M_theta
         return float(M_theta * H * ag + 2.0 * H * (self.m @ udd))
 
 
-def _build_model(mass, stiffness, damping, heights, base: dict, g: float) -> _Model:
+def _story_p_delta(m: np.ndarray, h: np.ndarray, g: float) -> np.ndarray:
+    """``D^T diag(N_j / dh_j) D``: the story P-Delta geometric stiffness."""
+    n = m.size
+    D = np.eye(n) - np.eye(n, k=-1)  # row j: the drift of story j
+    dh = np.diff(np.concatenate(([0.0], h)))
+    weight_above = g * np.cumsum(m[::-1])[::-1]
+    return D.T @ np.diag(weight_above / dh) @ D
+
+
+def _build_model(mass, stiffness, damping, heights, base: dict, g: float, gravity: str = "none") -> _Model:
     m = np.asarray(mass, dtype=float).reshape(-1)
     n = m.size
     if n < 1 or not np.all(np.isfinite(m)) or np.any(m <= 0):
@@ -184,6 +208,10 @@ def _build_model(mass, stiffness, damping, heights, base: dict, g: float) -> _Mo
         raise ValueError("base: must be a dict with a 'kind'")
     kind = base["kind"]
     msum = float(m.sum())
+    if gravity not in ("none", "p-delta"):
+        raise ValueError(f"gravity: must be 'none' or 'p-delta', got {gravity!r}")
+    k_dyn = k - _story_p_delta(m, h, g) if gravity == "p-delta" else k
+    tilt = -g * m if (gravity == "p-delta" and kind == "foundation") else np.zeros(n)
 
     if kind == "foundation":
         B = float(base["half_width"])
@@ -242,11 +270,15 @@ def _build_model(mass, stiffness, damping, heights, base: dict, g: float) -> _Mo
     C[1:, 1:] = c
     K = np.zeros((ndof, ndof))
     K[0, 0] = -K_theta
-    K[1:, 1:] = k
+    K[1:, 1:] = k_dyn
+    K[0, 1:] = tilt
+    K[1:, 0] = tilt
     G = np.concatenate(([L], m))
     Fr = np.zeros(ndof)
     Fr[0] = M_r
     Minv = np.linalg.inv(M)
+    if gravity == "p-delta":
+        theta_ov = float(-np.linalg.solve(K, Fr)[0])  # static equilibrium K q + [M_r; 0] = 0
 
     A, b, e = {}, {}, {}
     for s in (+1, -1):
@@ -260,7 +292,7 @@ def _build_model(mass, stiffness, damping, heights, base: dict, g: float) -> _Mo
     # rest phase: theta = theta' = 0 held; m u'' = -c u' - k u - m iota ag
     A0 = np.zeros((2 * ndof, 2 * ndof))
     A0[1:ndof, ndof + 1:] = np.eye(n)
-    A0[ndof + 1:, 1:ndof] = -k / m[:, None]
+    A0[ndof + 1:, 1:ndof] = -k_dyn / m[:, None]
     A0[ndof + 1:, ndof + 1:] = -c / m[:, None]
     A[0] = A0
     b[0] = np.zeros(2 * ndof)
@@ -270,7 +302,7 @@ def _build_model(mass, stiffness, damping, heights, base: dict, g: float) -> _Mo
 
     return _Model(kind=kind, m=m, k=k, c=c, h=h, g=g, M_r=M_r, K_theta=K_theta,
                   theta_ov=theta_ov, restitution=restitution, a=a, inertia=inertia, L=L,
-                  A=A, b=b, e=e, **extra)
+                  A=A, b=b, e=e, k_dyn=k_dyn, tilt=tilt, **extra)
 
 
 def _first_step_bound(model: _Model, phase: int, y: np.ndarray, ag: float,
@@ -338,7 +370,7 @@ def _hidden_crossing(sol, guards, extremum_times, t_start: float, t_stop: float)
 
 def reference_response(mass, stiffness, damping, heights, base: dict, time, acceleration, *,
                        rest_velocity: float = 0.0, rest_amplitude: float = 0.0, rtol: float = 1e-10,
-                       atol: float = 1e-13, g: float = 9.81) -> dict:
+                       atol: float = 1e-13, g: float = 9.81, gravity: str = "none") -> dict:
     """Response of a building on a rocking foundation or podium to a ground motion.
 
     Parameters
@@ -359,6 +391,8 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
         (theta'' pointing back to zero) is below ``rest_amplitude`` [rad].
     rtol, atol : DOP853 tolerances.
     g : gravity [m/s^2].
+    gravity : "none" (the equations above) or "p-delta" (with the gravity terms, see
+        the module docstring).
 
     Returns
     -------
@@ -381,7 +415,7 @@ def reference_response(mass, stiffness, damping, heights, base: dict, time, acce
       ``overturning_angle`` [rad], ``resisting_moment`` [N m], ``restitution`` (podium r,
         None for the foundation).
     """
-    model = _build_model(mass, stiffness, damping, heights, base, g)
+    model = _build_model(mass, stiffness, damping, heights, base, g, gravity)
     t_rec = np.asarray(time, dtype=float).reshape(-1)
     a_rec = np.asarray(acceleration, dtype=float).reshape(-1)
     if t_rec.size < 2 or a_rec.shape != t_rec.shape:

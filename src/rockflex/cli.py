@@ -37,12 +37,17 @@ def _system(spec: str):
 
 @app.command()
 def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
-          json_: bool = typer.Option(False, "--json", help="print JSON instead of a table")):
+          json_: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
+          gravity: Optional[str] = typer.Option(None, "--gravity",
+                                                help="none or p-delta (default: the system file's)")):
     """Fixed-base and uplifted vibration properties of a rocking system."""
     from .io.output import dumps, modes_summary
+    from .model.gravity import with_gravity
     from .model.uplifted import uplifted_modes
 
     s = _system(system)
+    if gravity is not None:
+        s = with_gravity(s, gravity)
     up = uplifted_modes(s)
     doc = modes_summary(s, up)
     if json_:
@@ -84,7 +89,9 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
                                                   help="modes kept by the surrogate (default 1)"),
              json_: bool = typer.Option(False, "--json", help="print JSON"),
              out: Optional[Path] = typer.Option(None, "--out", help="time series file: .csv, .npz or .nc"),
-             plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg")):
+             plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg"),
+             gravity: Optional[str] = typer.Option(None, "--gravity",
+                                                   help="none or p-delta (default: the system file's)")):
     """Time-history response of a rocking system to a ground motion."""
     from .io import records as rec
     from .io.output import check_plot_path, check_series_path, dumps, write_series
@@ -103,7 +110,7 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         resp = run(s, ground, model=model, modes=modes_, scale=scale,
-                   series=out is not None or plot is not None)
+                   series=out is not None or plot is not None, gravity=gravity)
     if out is not None:
         write_series(resp, out)
     if plot is not None:
@@ -116,7 +123,7 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
         return
     con = _console()
     con.print(f"{resp.model} model, {resp.modes} mode(s), record {ground.name} × {scale:g}")
-    con.print(f"θ_max = {resp.theta_max:.6g} rad (θ_ov = {s.overturning_angle:.6g})   "
+    con.print(f"θ_max = {resp.theta_max:.6g} rad (θ_ov = {resp.hybrid.overturning_angle:.6g})   "
               f"roof displacement max = {resp.roof_displacement_max:.6g} m   "
               f"base shear max = {resp.base_shear_max:.6g} N")
     con.print(f"uplifts {resp.uplifts}, impacts {resp.impacts}, "
@@ -233,8 +240,8 @@ def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) o
                                                  help="contact stiffness as a multiple of the building's"),
              contact_stiffness: Optional[float] = typer.Option(
                  None, "--contact-stiffness", help="contact stiffness [N/m] (overrides --contact-ratio)"),
-             gravity: str = typer.Option("linearized", "--gravity",
-                                         help="linearized (as rockflex) or p-delta"),
+             gravity: Optional[str] = typer.Option(
+                 None, "--gravity", help="linearized or p-delta (default: as the system's gravity)"),
              damping: str = typer.Option(
                  "links", "--damping",
                  help="links (rockflex's modal damping, exactly) or modal (OpenSees modalDamping)")):

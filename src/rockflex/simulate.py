@@ -16,6 +16,7 @@ import numpy as np
 from .engine import coefficients
 from .engine import kernel as integrator
 from .errors import InputError
+from .model.gravity import with_gravity
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
 from .model.rocking import RockingSystem
@@ -176,8 +177,9 @@ class Response:
             "overturning_time": self.overturning_time,
             "uplifts": self.uplifts, "impacts": self.impacts,
             "energy_balance_error": self.energy_balance_error,
-            "theta_overturning": self.hybrid.system.overturning_angle,
+            "theta_overturning": self.hybrid.overturning_angle,
             "warnings": list(self.warnings),
+            **({} if self.hybrid.system.gravity == "none" else {"gravity": self.hybrid.system.gravity}),
         }
 
 
@@ -196,7 +198,7 @@ def model_modes(system: RockingSystem, model: str, modes) -> int:
 
 def simulate(system: RockingSystem, record: Record, model: str = "surrogate", modes: int | None = None,
              scale: float = 1.0, *, series: bool = True, energy: bool = True,
-             rest_velocity: float | None = None) -> Response:
+             rest_velocity: float | None = None, gravity: str | None = None) -> Response:
     """Seismic response of a rocking system.
 
     Parameters
@@ -211,10 +213,14 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     energy : evaluate the energy balance (Gauss quadrature on the exact solution)
     rest_velocity : podium end-of-Zeno threshold [rad/s] (default
         :data:`~rockflex.hybrid.ZENO_FRACTION` · θ_ov · √(−p²))
+    gravity : "none" (the paper's equations) or "p-delta" (with the linear gravity terms,
+        :mod:`rockflex.model.gravity`); default: the system's own ``gravity``
     """
     if not isinstance(record, Record):
         raise InputError("record", "must be a rockflex Record (see rockflex.read_record)")
     k = model_modes(system, model, modes)
+    if gravity is not None:
+        system = with_gravity(system, gravity)
     if scale != 1.0:
         record = record.scaled(scale)
     hs = HybridSystem(system, k, rest_velocity=rest_velocity)

@@ -123,7 +123,8 @@ def modes_summary(system, up: UpliftedModes) -> dict:
     md = system.building.modes
     return {
         "system": {"base": system.kind, "building": system.building.kind, "stories": system.building.stories,
-                   "damping": system.building.damping},
+                   "damping": system.building.damping,
+                   **({} if system.gravity == "none" else {"gravity": system.gravity})},
         "fixed": {"frequencies": md.frequencies.tolist(), "periods": md.periods.tolist(),
                   "effective_mass": md.effective_mass.tolist(),
                   "effective_height": md.effective_height.tolist()},

@@ -23,6 +23,10 @@
     (``m_b/(N_c m_c)``, default 10), ``cap_mass`` (m_b [kg]) or ``eta``
     (``ιᵀm_sι/m_b``; default: one floor mass).
 
+``gravity`` (optional, top level)
+    ``none`` (default: the paper's equations) or ``p-delta`` (with the linear gravity
+    terms: the story P-Δ and, on a foundation, the tilted floors; docs/physics.md).
+
 Unknown keys are errors. Every error is an :class:`~rockflex.errors.InputError` naming
 the field. Named presets (:data:`PRESETS`) reproduce the paper's setups.
 """
@@ -36,6 +40,7 @@ from pathlib import Path
 from .. import validate
 from ..errors import InputError
 from ..model.buildings import Building, uniform_building
+from ..model.gravity import elastic_building, with_gravity
 from ..model.rocking import Foundation, Podium, RockingSystem
 
 _UNIFORM_KEYS = {"kind", "stories", "period", "story_height", "story_mass", "damping", "beam_column_ratio"}
@@ -180,12 +185,13 @@ def _one_of(data: dict, a: str, b: str, table: str):
 def system_from_dict(data: dict) -> RockingSystem:
     """A rocking system from a dictionary with the keys of a system file."""
     data = _table(data, "system")
-    check_keys(data, {"building", "base"}, "system")
+    check_keys(data, {"building", "base", "gravity"}, "system")
     for key in ("building", "base"):
         if key not in data:
             raise InputError(key, "missing table")
     building = building_from_dict(data["building"])
-    return base_from_dict(data["base"], building)
+    system = base_from_dict(data["base"], building)
+    return with_gravity(system, data["gravity"]) if "gravity" in data else system
 
 
 def preset(name: str) -> dict:
@@ -235,7 +241,7 @@ def load_system(path_or_preset) -> RockingSystem:
 def system_to_dict(system: RockingSystem) -> dict:
     """An explicit system dictionary (custom building, physical base fields) that
     :func:`system_from_dict` turns back into the same system."""
-    b = system.building
+    b = elastic_building(system.building)
     building = {"kind": "custom", "mass": b.mass.tolist(), "stiffness": b.stiffness.tolist(),
                 "heights": b.heights.tolist(), "damping": b.damping}
     if isinstance(system, Foundation):
@@ -244,5 +250,8 @@ def system_to_dict(system: RockingSystem) -> dict:
         base = {"kind": "podium", "columns": system.columns, "column_half_height": system.column_half_height,
                 "column_half_width": system.column_half_width, "column_mass": system.column_mass,
                 "cap_mass": system.cap_mass}
-    return {"building": building, "base": base}
+    out = {"building": building, "base": base}
+    if system.gravity != "none":
+        out["gravity"] = system.gravity
+    return out
 

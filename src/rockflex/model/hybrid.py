@@ -29,6 +29,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
+from .gravity import elastic_building
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1
@@ -118,6 +119,8 @@ class HybridSystem:
         self.shapes = md.shapes[:, :k]                            # u_s = Φ q
         self.roof_row = self.shapes[-1]                           # u_N = Σ φ_Nn q_n
         self.shear_row = w**2 * md.L_h[:k]                        # V_b = Σ ω² m* D = Σ ω² L^h q
+        if sysm.gravity == "p-delta":      # V_b = ιᵀ k_s u_s with the elastic k_s (not k_s − k_G)
+            self.shear_row = elastic_building(sysm.building).stiffness.sum(axis=0) @ self.shapes
         coupling = sysm.shape_coupling[:k]
         out = np.zeros((2, 6, n))
         for p in (REST, ROCK):
@@ -128,6 +131,9 @@ class HybridSystem:
             # M_o = E_θ ü_g + Σ c_n q̈_n with q̈ from the rest phase (Eq 15 / Eq 24)
             out[p, OUT_MO, 1:k + 1] = -coupling * w**2
             out[p, OUT_MO, k + 2:] = -coupling * 2.0 * z * w
+            if sysm.p_delta_coupling != 0.0:
+                # and the floors' offsets: the θ row's −g L^h q (P-Δ, model/gravity.py)
+                out[p, OUT_MO, 1:k + 1] += self.K[0, 1:]
             out[p, OUT_POWER, k + 1:] = self.e
         self.outputs = out
         self.mo_ground = sysm.excitation - coupling @ md.L_h[:k]
@@ -139,6 +145,8 @@ class HybridSystem:
         self.damping_diag = np.diag(self.C).copy()
         self.resisting_moment = float(sysm.resisting_moment)      # M_r [N·m]
         self.overturning_angle = float(sysm.overturning_angle)    # θ_ov [rad]
+        if sysm.p_delta_coupling != 0.0:      # the static θ_ov of the k kept modes
+            self.overturning_angle = self.resisting_moment / sysm.effective_rocking_stiffness(k)
         # a podium also comes to rest at an impact whose rebound would rise less than this [rad]
         self.rest_amplitude = ZENO_AMPLITUDE * self.overturning_angle
         self._eigen = None

@@ -27,6 +27,7 @@ from .. import validate
 from ..constants import G
 from ..errors import InputError
 from .buildings import Building
+from .gravity import building_under, check_gravity
 
 
 class RockingSystem:
@@ -39,6 +40,33 @@ class RockingSystem:
 
     building: Building
     impact: str
+    gravity: str = "none"
+
+    @property
+    def p_delta_coupling(self) -> float:
+        """``g_θ`` [m/s²]: with ``gravity="p-delta"`` on a foundation the floors tilt with
+        the base, and the rocking-phase stiffness couples θ to the floors,
+        ``K[θ, u_i] = −g_θ m_i`` (``−g_θ m*_n`` in D, ``−g_θ L^h_n`` in q coordinates):
+        the weight's component ``m_i g θ`` along the tilted floors and the moment
+        ``g Σ m_i u_i`` of the floors' offsets (docs/physics.md, "Gravity (P-Δ)"). ``g``
+        there, 0 otherwise (a podium's cap does not rotate)."""
+        return 0.0
+
+    def _set_gravity(self):
+        """Check ``gravity`` and put the building under it (``k_s − k_G`` with P-Δ)."""
+        object.__setattr__(self, "gravity", check_gravity(self.gravity))
+        object.__setattr__(self, "building", building_under(self.building, self.gravity))
+
+    def effective_rocking_stiffness(self, modes: int | None = None) -> float:
+        """``K_θ`` condensed statically over the ``modes`` kept modes [N·m/rad]:
+        ``K_θ + Σ_n (g_θ L^h_n)² / ω_n²`` — the floors' static lean under the P-Δ
+        coupling adds to the overturning term. ``K_θ`` without the coupling."""
+        if self.p_delta_coupling == 0.0:
+            return self.rocking_stiffness
+        k = self.check_modes(modes)
+        md = self.building.modes
+        lean = self.p_delta_coupling * md.L_h[:k] / md.frequencies[:k]
+        return self.rocking_stiffness + float(np.sum(lean**2))
 
     @property
     def p2(self) -> float:
@@ -48,7 +76,10 @@ class RockingSystem:
     @property
     def overturning_angle(self) -> float:
         """``θ_ov = M_r / K_θ`` [rad]: the unstable equilibrium of the linearized
-        rocking equations (DESIGN.md §1 note 8)."""
+        rocking equations (DESIGN.md §1 note 8); with the P-Δ coupling of a foundation
+        ``M_r`` over :meth:`effective_rocking_stiffness` (all modes)."""
+        if self.p_delta_coupling != 0.0:
+            return self.resisting_moment / self.effective_rocking_stiffness()
         return self.resisting_moment / self.rocking_stiffness
 
     @property
@@ -71,7 +102,9 @@ class RockingSystem:
         C[1:, 1:] = b.damping_matrix
         K = np.zeros_like(M)
         K[0, 0] = -self.rocking_stiffness
-        K[1:, 1:] = b.stiffness
+        K[1:, 1:] = b.stiffness                         # k_s − k_G with P-Δ
+        if self.p_delta_coupling != 0.0:
+            K[0, 1:] = K[1:, 0] = -self.p_delta_coupling * b.mass
         e = np.concatenate([[self.excitation], b.mass])
         return M, C, K, e
 
@@ -102,6 +135,8 @@ class RockingSystem:
         M[0, 1:] = M[1:, 0] = self.shape_coupling[:k]
         C = np.diag(np.concatenate([[0.0], 2.0 * self.building.damping * w]))
         K = np.diag(np.concatenate([[-self.rocking_stiffness], w**2]))
+        if self.p_delta_coupling != 0.0:                # u = Φ q: −g mᵀΦ q = −g L^h q
+            K[0, 1:] = K[1:, 0] = -self.p_delta_coupling * md.L_h[:k]
         e = np.concatenate([[self.excitation], md.L_h[:k]])
         return M, C, K, e
 
@@ -129,6 +164,8 @@ class RockingSystem:
         M[1:, 1:] = np.diag(ms)
         C = np.diag(np.concatenate([[0.0], 2.0 * self.building.damping * w * ms]))
         K = np.diag(np.concatenate([[-self.rocking_stiffness], w**2 * ms]))
+        if self.p_delta_coupling != 0.0:                # u = Ψ D: −g mᵀΨ D = −g m* D
+            K[0, 1:] = K[1:, 0] = -self.p_delta_coupling * ms
         e = np.concatenate([[self.excitation], ms])
         return M, C, K, e
 
@@ -153,15 +190,19 @@ class Foundation(RockingSystem):
     building : the fixed-base superstructure
     half_width : B [m] (> 0)
     mass : base mass m_b [kg] (≥ 0)
+    gravity : "none" (the paper's Eq 3) or "p-delta" (with the linear gravity terms,
+        :mod:`rockflex.model.gravity`); ``building`` is then the building under gravity
     """
 
     building: Building
     half_width: float
     mass: float
+    gravity: str = "none"
 
     impact = "vvel"
 
     def __post_init__(self):
+        self._set_gravity()
         B = validate.number("base.half_width", self.half_width)
         if B <= 0.0:
             raise InputError("base.half_width", f"must be positive, got {self.half_width!r}")
@@ -174,6 +215,10 @@ class Foundation(RockingSystem):
     @property
     def kind(self) -> str:
         return "foundation"
+
+    @property
+    def p_delta_coupling(self) -> float:
+        return G if self.gravity == "p-delta" else 0.0
 
     @property
     def lever(self) -> np.ndarray:
@@ -230,6 +275,8 @@ class Podium(RockingSystem):
     columns : N_c (≥ 1)
     column_half_height : H [m];  column_half_width : B [m]
     column_mass : m_c [kg] per column (≥ 0);  cap_mass : m_b [kg] (≥ 0)
+    gravity : "none" (Eq 20) or "p-delta" (the superstructure's story P-Δ,
+        :mod:`rockflex.model.gravity`; the cap translates, so no θ coupling)
     """
 
     building: Building
@@ -238,10 +285,12 @@ class Podium(RockingSystem):
     column_half_width: float
     column_mass: float
     cap_mass: float
+    gravity: str = "none"
 
     impact = "restitution"
 
     def __post_init__(self):
+        self._set_gravity()
         nc = validate.number("base.columns", self.columns)
         if nc != int(nc):
             raise InputError("base.columns", f"must be a whole number, got {self.columns!r}")

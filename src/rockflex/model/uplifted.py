@@ -14,6 +14,12 @@ Two independent computations are made and compared:
   method; mode shapes by Eq 26 / Eq 29;
 - the generalized symmetric eigenproblem of the rocking-phase matrices, by LAPACK
   (:func:`rocking_phase_eigenvalues`).
+
+With the P-Δ coupling of a foundation (``K[θ, D_n] = −g m*_n``, model/gravity.py) the
+rows of D give ``D_n = (λ a_n + g) θ / (ω_n² − λ)`` and the θ row the same secular
+equation with the lever ``a_n`` replaced by ``a_n + g/λ``:
+``p²/λ − 1 = Σ_i (m*_i/I) (a_i + g/λ)² λ / (ω_i² − λ)`` (:func:`p_delta_secular_roots`);
+the pencil is still symmetric with M positive definite, so the roots still interlace.
 """
 from __future__ import annotations
 
@@ -118,6 +124,37 @@ def secular_roots(p2: float, omega: np.ndarray, w: np.ndarray):
     return rocking, roots
 
 
+def p_delta_secular_roots(p2: float, omega: np.ndarray, mass_ratio: np.ndarray, lever: np.ndarray,
+                          g: float):
+    """Roots of the secular equation with the P-Δ coupling ``g`` [m/s²] (module doc):
+    ``F(λ) = p²/λ − 1 − Σ μ_i (a_i + g/λ)² λ / (ω_i² − λ)``, ``μ_i = m*_i/I``,
+    ``a_i`` [m] the modal levers. Returns the negative rocking eigenvalue and the N
+    uplifted ``ω*_n²`` (the n-th in ``(ω_n², ω_{n+1}²)``), as :func:`secular_roots`."""
+    omega2 = np.asarray(omega, dtype=float) ** 2
+    mu, a = np.asarray(mass_ratio, dtype=float), np.asarray(lever, dtype=float)
+    coupled = mu > 1e-14 * max(mu.sum(), np.finfo(float).tiny)
+    mc, ac, oc = mu[coupled], a[coupled], omega2[coupled]
+
+    def F(lam):
+        return float(p2 / lam - 1.0 - np.sum(mc * (ac + g / lam) ** 2 * lam / (oc - lam)))
+
+    total = float(np.sum(mc * ac**2))              # F(−∞) = Σ μ a² − 1 < 0
+    lower = p2 / (1.0 - total) * 1.01 if total < 1.0 else 1e3 * p2
+    while F(lower) >= 0.0:
+        lower *= 2.0
+    rocking = scipy.optimize.brentq(F, lower, p2, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=500)
+    roots = omega2.copy()
+    poles = np.concatenate([oc, [np.inf]])
+    for j, i in enumerate(np.flatnonzero(coupled)):
+        lo, hi = poles[j], poles[j + 1]
+        if np.isinf(hi):
+            hi = 4.0 * lo
+            while F(hi) >= 0.0:
+                hi *= 4.0
+        roots[i] = _root_between(F, lo, hi)
+    return rocking, roots
+
+
 def rocking_phase_eigenvalues(system: RockingSystem) -> np.ndarray:
     """Eigenvalues (ascending, [s⁻²]) of the undamped rocking-phase pencil, by LAPACK.
 
@@ -137,7 +174,13 @@ def uplifted_modes(system: RockingSystem) -> UpliftedModes:
     md = b.modes
     w = secular_weights(system)
     p2 = system.p2
-    rocking, roots = secular_roots(p2, md.frequencies, w)
+    g = system.p_delta_coupling
+    if g != 0.0:
+        mu = md.effective_mass / system.inertia
+        rocking, roots = p_delta_secular_roots(p2, md.frequencies, mu, system.modal_lever, g)
+        w = np.where(mu > 1e-14 * mu.sum(), mu, 0.0)     # coupled modes (through g too)
+    else:
+        rocking, roots = secular_roots(p2, md.frequencies, w)
 
     # Mode shapes from Eq 26 / Eq 29 in D coordinates, then to physical u = Ψ D.
     lam = np.concatenate([[rocking], roots])
@@ -145,7 +188,10 @@ def uplifted_modes(system: RockingSystem) -> UpliftedModes:
     omega2 = md.frequencies**2
     coupled = w > 1e-14 * w.sum()
     D = np.zeros((md.frequencies.size, lam.size))
-    D[coupled] = lam[None, :] * a[coupled, None] / (omega2[coupled, None] - lam[None, :])
+    if g != 0.0:                                 # D_n = (λ a_n + g) θ / (ω_n² − λ)
+        D[coupled] = (lam[None, :] * a[coupled, None] + g) / (omega2[coupled, None] - lam[None, :])
+    else:
+        D[coupled] = lam[None, :] * a[coupled, None] / (omega2[coupled, None] - lam[None, :])
     shapes = np.vstack([np.ones(lam.size), md.modal_vectors @ D])
     for i in np.flatnonzero(~coupled):           # an uncoupled mode: θ = 0, u = φ_i
         shapes[:, i + 1] = np.concatenate([[0.0], md.shapes[:, i]])

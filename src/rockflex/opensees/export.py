@@ -56,6 +56,7 @@ from .. import validate
 from ..constants import G
 from ..errors import InputError
 from ..io.records import Record
+from ..model.gravity import elastic_building, with_gravity
 from ..model.rocking import Foundation, Podium, RockingSystem
 
 __all__ = ["export_opensees", "model_script", "opensees_model", "write_record", "run_model",
@@ -181,7 +182,7 @@ def _nonnegative(name: str, value) -> float:
 
 def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = None,
                    contact_ratio: float = CONTACT_RATIO, contact_damping: float | None = None,
-                   gravity: str = "linearized", damping: str = "links") -> dict:
+                   gravity: str | None = None, damping: str = "links") -> dict:
     """The numbers of the exported model (what :func:`model_script` writes as ``MODEL``).
 
     Parameters
@@ -199,7 +200,10 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
     contact_damping : ζ_c of the vertical contact mode, acting only while a spring is in
         contact (default :data:`CONTACT_DAMPING` for a foundation,
         :data:`PODIUM_CONTACT_DAMPING` for a podium; 0 is elastic contact).
-    gravity : "linearized" (rockflex's ``−K_θ θ``) or "p-delta".
+    gravity : "linearized" (rockflex's ``−K_θ θ``, ``gravity="none"``) or "p-delta" (story
+        P-Δ on the absolute drifts: rockflex's ``gravity="p-delta"``); default: as the
+        system's ``gravity``. The script's periods, ``c_s`` and θ_ov are those of the
+        rockflex system with the matching option.
     damping : "links" (rockflex's ``c_s``, exact) or "modal" (OpenSees ``modalDamping``).
 
     Returns
@@ -207,7 +211,13 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
     dict of plain numbers, lists and strings (SI units), the ``MODEL`` of the script.
     """
     s = _rocking_system(system)
+    if gravity is None:
+        gravity = "p-delta" if s.gravity == "p-delta" else "linearized"
     gravity = _option("gravity", gravity, GRAVITY)
+    # the rockflex model it matches: modes, c_s and θ_ov under gravity with P-Δ; the links
+    # take the elastic k_s and add the geometric stiffness themselves (_p_delta)
+    s = with_gravity(s, "p-delta" if gravity == "p-delta" else "none")
+    k_elastic = elastic_building(s.building).stiffness
     damping = _option("damping", damping, DAMPING)
     is_podium = isinstance(s, Podium)
     if contact_damping is None:
@@ -242,10 +252,10 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
         # u = x + 2H θ ι (the cap moves by −2H θ): the same split with the lever 2H for
         # every floor; the story P-Δ is on the drifts relative to the cap, i.e. on u
         lever = np.full(b.stories, 2.0 * H)
-        dk, pk = _rotated_frame_network(b.stiffness if pdelta is None else b.stiffness + pdelta, lever)
+        dk, pk = _rotated_frame_network(k_elastic if pdelta is None else k_elastic + pdelta, lever)
     else:
         lever = h
-        dk, pk = _rotated_frame_network(b.stiffness, h, pdelta)
+        dk, pk = _rotated_frame_network(k_elastic, h, pdelta)
     if damping == "links":
         dc, pc = _rotated_frame_network(b.damping_matrix, lever)
     else:
@@ -287,7 +297,7 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
         "resisting_moment": s.resisting_moment,
         "overturning_angle": s.overturning_angle,
         "rockflex_periods": b.modes.periods.tolist(),
-        "stiffness": b.stiffness.tolist(),
+        "stiffness": k_elastic.tolist(),
     }
 
 
