@@ -312,3 +312,25 @@ def test_opensees_p_delta_time_history_agrees_with_rockflex(tmp_path):
         near = abs(os_[key] / getattr(ours["p-delta"], key) - 1)
         far = abs(os_[key] / getattr(ours["none"], key) - 1)
         assert near < 0.02 and near < 0.5 * far, (key, near, far)
+
+
+# -- the Fig 3 grid study ---------------------------------------------------------------
+
+def test_fig3_grid_study_quick(tmp_path):
+    """``python -m rockflex.paper.pdelta --quick``: the figure and the numbers; the
+    fixed-base change of ω_1 agrees with first-order perturbation,
+    ω²_pΔ ≈ ω² − φᵀk_Gφ / φᵀmφ (error of second order in k_G), and grows with T_1."""
+    from rockflex.paper.pdelta import run
+    doc = run(tmp_path, quick=True)
+    assert (tmp_path / "pdelta-fig3.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "pdelta-fig3.json").read_text()) == doc
+    for kind, d in doc["buildings"].items():
+        by_t = d["omega1_change_by_period"]
+        fixed = np.array(by_t["fixed"])
+        assert np.all(fixed < 0) and np.all(np.diff(fixed) < 0)
+        for T, change in zip(by_t["periods"], fixed):
+            b = rf.uniform_building(kind, 10, T)
+            phi = b.modes.shapes[:, 0]                               # unit modal mass
+            first_order = np.sqrt(1.0 - phi @ geometric_stiffness(b.mass, b.heights) @ phi
+                                  / b.modes.frequencies[0] ** 2) - 1.0
+            assert change == pytest.approx(first_order, rel=0.05, abs=1e-6)
