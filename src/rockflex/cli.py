@@ -55,7 +55,8 @@ def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or p
         return
     from rich.table import Table
     md = s.building.modes
-    table = Table(title=f"{s.building.kind} building, {s.building.stories} stories, on a {s.kind}")
+    table = Table(title=f"{s.building.kind} building, {s.building.stories} stories, on a {s.kind}"
+                  + ("" if s.gravity == "none" else f", gravity {s.gravity}"))
     from rich.markup import escape
     for col in ("mode", "ω [rad/s]", "T [s]", "ω* [rad/s]", "T* [s]", "ω*/ω"):
         table.add_column(escape(col), justify="right")
@@ -122,7 +123,8 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
         print(dumps(doc))
         return
     con = _console()
-    con.print(f"{resp.model} model, {resp.modes} mode(s), record {ground.name} × {scale:g}")
+    con.print(f"{resp.model} model, {resp.modes} mode(s), record {ground.name} × {scale:g}"
+              + ("" if resp.hybrid.system.gravity == "none" else f", gravity {resp.hybrid.system.gravity}"))
     con.print(f"θ_max = {resp.theta_max:.6g} rad (θ_ov = {resp.hybrid.overturning_angle:.6g})   "
               f"roof displacement max = {resp.roof_displacement_max:.6g} m   "
               f"base shear max = {resp.base_shear_max:.6g} N")

@@ -10,7 +10,10 @@ share it:
   the symmetric form of :meth:`~rockflex.rocking.RockingSystem.generalized_matrices`):
   ``M z̈ + C ż + K z + s M_r e_θ = −e ü_g``.
 
-Each phase is ``ẋ = A x + b_g ü_g(t) + s b_r`` with ``ü_g`` linear between samples, so it
+With ``gravity="p-delta"`` (model/gravity.py) the modes are those of ``k_s − k_G``, the
+rocking phase's K couples θ to q (``−g L^h`` on a foundation), ``M_o`` carries that term
+too, θ_ov is the rocking phase's static equilibrium and the base shear uses the elastic
+``k_s``. Each phase is ``ẋ = A x + b_g ü_g(t) + s b_r`` with ``ü_g`` linear between samples, so it
 is advanced exactly in the eigenbasis of ``A`` (first-order hold, O(n) per step).
 
 Guards (functions that fire when they cross zero upwards): uplift ``±M_o − M_r`` at rest
