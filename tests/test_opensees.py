@@ -308,7 +308,13 @@ def test_p_delta_option_adds_geometric_stiffness():
     s = foundation("shear", stories=3)
     lin, pd = opensees_model(s), opensees_model(s, gravity="p-delta")
     assert (lin["gravity"], pd["gravity"]) == ("linearized", "p-delta")
-    assert lin["frame_links"] == pd["frame_links"]
+    # the same stiffness links; the damping c_s is rockflex's under gravity (modal damping on
+    # the modes of k_s − k_G, as rockflex's gravity="p-delta")
+    assert [link[:2] for link in lin["frame_links"]] == [link[:2] for link in pd["frame_links"]]
+    from rockflex.model.gravity import with_gravity
+    c_pd = assembled(pd, 2, s.building.heights)
+    np.testing.assert_allclose(c_pd[:3, :3], with_gravity(s, "p-delta").building.damping_matrix, rtol=1e-9,
+                               atol=1e-9 * np.abs(c_pd).max())
     k_lin = {(i, j): k for i, j, k, c in lin["x_links"]}
     k_pd = {(i, j): k for i, j, k, c in pd["x_links"]}
     m, h = s.building.mass, s.building.heights
