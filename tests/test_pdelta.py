@@ -113,8 +113,8 @@ def test_sdof_rocking_eigenvalues_are_the_closed_form():
     # the engine's rocking-phase state matrix: its growing eigenvalue is √(−λ₀)
     ev = np.linalg.eigvals(HybridSystem(s, 1).A[ROCK])
     assert ev.real.max() == pytest.approx(np.sqrt(-lam0), rel=1e-12)
-    # and the option matters at this size: the paper's model is 0.5 % off here
-    assert abs(uplifted_modes(with_gravity(s, "none")).rocking_eigenvalue / lam0 - 1) > 5e-3
+    # and the option matters at this size: the paper's model is 3 % off here
+    assert abs(uplifted_modes(with_gravity(s, "none")).rocking_eigenvalue / lam0 - 1) > 0.02
 
 
 def test_rigid_limit_and_the_falling_pencil():
