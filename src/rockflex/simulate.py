@@ -34,6 +34,7 @@ from .engine.records import (
     inertia_record,
 )
 from .errors import InputError
+from .model.gravity import with_gravity
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
 from .model.rocking import RockingSystem
@@ -223,15 +224,16 @@ class Response:
             "overturning_time": self.overturning_time,
             "uplifts": self.uplifts, "impacts": self.impacts,
             "energy_balance_error": self.energy_balance_error,
-            "theta_overturning": self.hybrid.system.overturning_angle,
+            "theta_overturning": self.hybrid.overturning_angle,
             "warnings": list(self.warnings),
+            **({} if self.hybrid.system.gravity == "none" else {"gravity": self.hybrid.system.gravity}),
         }
 
     # -- notebooks and tables -----------------------------------------------------
 
     def _repr_html_(self) -> str:
         """The peaks and counts as a short table (Jupyter shows it for a Response)."""
-        theta_ov = self.hybrid.system.overturning_angle
+        theta_ov = self.hybrid.overturning_angle
         over = f"yes, at {self.overturning_time:.4g} s" if self.overturned else "no"
         rows = [("θ_max [rad]", self.theta_max), ("θ_max / θ_ov", self.theta_max / theta_ov),
                 ("roof displacement max [m]", self.roof_displacement_max),
@@ -304,7 +306,7 @@ def model_modes(system: RockingSystem, model: str, modes) -> int:
 
 def simulate(system: RockingSystem, record: Record, model: str = "surrogate", modes: int | None = None,
              scale: float = 1.0, *, series: bool = True, energy: bool = True,
-             rest_velocity: float | None = None) -> Response:
+             rest_velocity: float | None = None, gravity: str | None = None) -> Response:
     """Seismic response of a rocking system.
 
     Parameters
@@ -316,13 +318,17 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     modes : retained modes k (1 ≤ k ≤ N)
     scale : factor on the record (≥ 0)
     series : keep the time series (peaks are always kept)
-    energy : evaluate the energy balance (Gauss quadrature on the exact solution)
+    energy : evaluate the energy balance (closed-form work integrals over each exact step)
     rest_velocity : podium end-of-Zeno threshold [rad/s] (default
         :data:`~rockflex.model.hybrid.ZENO_FRACTION` · θ_ov · √(−p²))
+    gravity : "none" (the paper's equations) or "p-delta" (with the linear gravity terms,
+        :mod:`rockflex.model.gravity`); default: the system's own ``gravity``
     """
     if not isinstance(record, Record):
         raise InputError("record", "must be a rockflex Record (see rockflex.read_record)")
     k = model_modes(system, model, modes)
+    if gravity is not None:
+        system = with_gravity(system, gravity)
     if scale != 1.0:
         record = record.scaled(scale)
     hs = HybridSystem(system, k, rest_velocity=rest_velocity)

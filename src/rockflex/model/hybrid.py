@@ -10,7 +10,10 @@ share it:
   the symmetric form of :meth:`~rockflex.model.rocking.RockingSystem.generalized_matrices`):
   ``M z̈ + C ż + K z + s M_r e_θ = −e ü_g``.
 
-Each phase is ``ẋ = A x + b_g ü_g(t) + s b_r`` with ``ü_g`` linear between samples, so it
+With ``gravity="p-delta"`` (model/gravity.py) the modes are those of ``k_s − k_G``, the
+rocking phase's K couples θ to q (``−g L^h`` on a foundation), ``M_o`` carries that term
+too, θ_ov is the rocking phase's static equilibrium and the base shear uses the elastic
+``k_s``. Each phase is ``ẋ = A x + b_g ü_g(t) + s b_r`` with ``ü_g`` linear between samples, so it
 is advanced exactly in the eigenbasis of ``A`` (first-order hold, O(n) per step).
 
 Guards (functions that fire when they cross zero upwards): uplift ``±M_o − M_r`` at rest
@@ -31,6 +34,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
+from .gravity import elastic_building
 from .rocking import Podium, RockingSystem
 
 __all__ = ["Phase", "REST", "ROCK", "ImpactRule", "VVEL", "RESTITUTION", "OutputRow", "OUT_THETA",
@@ -171,6 +175,8 @@ class HybridSystem:
         self.shapes = md.shapes[:, :k]                            # u_s = Φ q
         self.roof_row = self.shapes[-1]                           # u_N = Σ φ_Nn q_n
         self.shear_row = w**2 * md.L_h[:k]                        # V_b = Σ ω² m* D = Σ ω² L^h q
+        if sysm.gravity == "p-delta":      # V_b = ιᵀ k_s u_s with the elastic k_s (not k_s − k_G)
+            self.shear_row = elastic_building(sysm.building).stiffness.sum(axis=0) @ self.shapes
         coupling = sysm.shape_coupling[:k]
         out = np.zeros((2, 6, n))
         for p in (REST, ROCK):
@@ -181,6 +187,9 @@ class HybridSystem:
             # M_o = E_θ ü_g + Σ c_n q̈_n with q̈ from the rest phase (Eq 15 / Eq 24)
             out[p, OUT_MO, 1:k + 1] = -coupling * w**2
             out[p, OUT_MO, k + 2:] = -coupling * 2.0 * z * w
+            if sysm.p_delta_coupling != 0.0:
+                # and the floors' offsets: the θ row's −g L^h q (P-Δ, model/gravity.py)
+                out[p, OUT_MO, 1:k + 1] += self.K[0, 1:]
             out[p, OUT_POWER, k + 1:] = self.e
         self.outputs = out
         self.mo_ground = sysm.excitation - coupling @ md.L_h[:k]
@@ -192,6 +201,8 @@ class HybridSystem:
         self.damping_diag = np.diag(self.C).copy()
         self.resisting_moment = float(sysm.resisting_moment)      # M_r [N·m]
         self.overturning_angle = float(sysm.overturning_angle)    # θ_ov [rad]
+        if sysm.p_delta_coupling != 0.0:      # the static θ_ov of the k kept modes
+            self.overturning_angle = self.resisting_moment / sysm.effective_rocking_stiffness(k)
         # a podium also comes to rest at an impact whose rebound would rise less than this [rad]
         self.rest_amplitude = ZENO_AMPLITUDE * self.overturning_angle
         self._eigen = None

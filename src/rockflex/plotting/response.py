@@ -29,7 +29,7 @@ def response_figure(resp, title: str = ""):
                         step="post", label="rocking")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    theta_ov = resp.hybrid.system.overturning_angle * 1e3
+    theta_ov = resp.hybrid.overturning_angle * 1e3
     if resp.theta_max > 0.5 * theta_ov * 1e-3:
         for sgn in (-1, 1):
             axes[0].axhline(sgn * theta_ov, color="C3", lw=0.8, ls="--", label="θ_ov" if sgn > 0 else None)
