@@ -161,6 +161,24 @@ def test_http_refuses_other_hosts_and_paths(server):
     assert exc.value.code == 404
 
 
+def test_another_binding_answers_any_host():
+    """Bound to an address the user chose (--host; here 127.0.0.2, another loopback address
+    on Linux), the Host check is the user's business: a request naming any host is answered."""
+    try:
+        srv = make_server("127.0.0.2", 0)
+    except InputError:
+        pytest.skip("127.0.0.2 cannot be bound here")
+    thread = threading.Thread(target=srv.serve_forever, daemon=True)
+    thread.start()
+    try:
+        status, out = _post(f"http://127.0.0.2:{srv.server_address[1]}", b'{"scale": -1}',
+                            headers={"Host": "explorer.example"})
+        assert status == 400 and out["field"] == "scale"              # answered, not refused (403)
+    finally:
+        srv.shutdown()
+        srv.server_close()
+
+
 def test_cli_bad_port_is_one_line_exit_2(capsys):
     assert main(["explore", "--port", "70000", "--no-browser"]) == 2
     err = capsys.readouterr().err
