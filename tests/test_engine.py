@@ -82,10 +82,12 @@ def test_rigid_superstructure_on_podium_is_the_makris_vassiliou_frame():
     rec = rf.sine_pulse(0.5, amp, dt=0.001, duration=6.0)
     resp = rf.simulate(pod, rec, model="full")
     assert not resp.overturned
-    imps = [e for e in resp.events if e.kind == "impact" and e.time > 0.6]
+    # the free rocking inside the record (the tail of zero input after it rocks on until
+    # its bounces are far below the resolution of θ)
+    imps = [e for e in resp.events if e.kind == "impact" and 0.6 < e.time <= rec.time[-1]]
     assert len(imps) >= 6
     ev_x = resp._series[3]
-    idx = [i for i, e in enumerate(resp.events) if e.kind == "impact" and e.time > 0.6]
+    idx = [i for i, e in enumerate(resp.events) if e.kind == "impact" and 0.6 < e.time <= rec.time[-1]]
     k = resp.modes
     v = np.array([ev_x[i][k + 1] for i in idx])        # θ̇ just before each impact
     # successive impacts alternate in sign; their ratio is −r
@@ -113,7 +115,7 @@ def test_overturning_is_reported_and_ends_the_run():
     pod = _free_rocking_podium()
     amp = 6.0 * G * pod.column_half_width / pod.column_half_height
     rec = rf.sine_pulse(1.0, amp, dt=0.002, duration=5.0)
-    resp = rf.simulate(pod, rec, model="full")
+    resp = rf.simulate(pod, rec, model="full", overturning="threshold")
     assert resp.overturned
     assert resp.events[-1].kind == "overturn"
     assert resp.theta_max == pytest.approx(pod.overturning_angle, rel=1e-12)

@@ -10,7 +10,7 @@ rocking and overturning are all drawn. Every run must
   overturning (the last event, once, at a time inside the record);
 - have no NaN or inf in any output (peaks, every time series, events, energy terms);
 - balance energy to a relative error below 1e-6;
-- keep |θ| ≤ θ_ov when it did not overturn;
+- keep |θ| ≤ the overturn bound when it did not overturn (θ_ov under the threshold rule);
 - give identical results (summary, energy terms, events, series) when run twice;
 - (full model) agree exactly with the surrogate with k = N — for every system: modes
   without participation (Γ_n = 0 to round-off) are integrated too (q coordinates).
@@ -35,6 +35,7 @@ import time
 import warnings
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -135,30 +136,37 @@ def _simulate(*args, **kw):
 
 
 def _check_run(s, rec, r):
-    """The properties every run must have."""
-    theta_ov = s.overturning_angle
+    """The properties every run must have (under the rule it ran with: ``r.overturning``)."""
+    bound = r.overturning_bound                  # θ_ov under "threshold", 3 θ_ov under "free-motion"
+    assert bound == s.overturning_angle * (1.0 if r.overturning == "threshold" else 3.0)
     assert np.all(np.isfinite([r.theta_max, r.roof_displacement_max, r.base_shear_max]))
     times = np.array([e.time for e in r.events])
     assert np.all(np.isfinite(times)) and np.all(np.diff(times) >= 0.0)
     kinds = [e.kind for e in r.events]
-    if r.overturned:
-        # a reported overturning: the last event, once, inside the record
+    t_end = rec.time[-1] + r.tail_duration + rec.dt       # the record and the tail of zero input after it
+    assert r.tail_duration == 0.0 or r.overturning == "free-motion"
+    if r.overturned and r.overturning_decided_by != "free motion":
+        # |θ| reached the bound: the last event, once, inside the record (and its tail)
         assert kinds[-1] == "overturn" and kinds.count("overturn") == 1
         assert r.overturning_time == r.events[-1].time
-        assert rec.time[0] <= r.overturning_time <= rec.time[-1]
+        assert rec.time[0] <= r.overturning_time <= t_end
+        assert r.theta_max == pytest.approx(bound, rel=1e-12)
+    elif r.overturned:
+        # decided by the free motion at the end of the run: it diverges, nothing stopped it
+        assert "overturn" not in kinds and r.overturning_time == r.record.time[-1]
     else:
         assert r.overturning_time is None and "overturn" not in kinds
-        assert r.theta_max <= theta_ov * (1 + 1e-12)
+        assert r.theta_max <= bound * (1 + 1e-12)
     if r._series is not None:
         for name in SERIES:
             assert np.all(np.isfinite(getattr(r, name))), name
         samples = len(r.time) - len(r.events)
         if r.overturned:
-            assert samples <= rec.time.size
+            assert samples <= r.record.time.size
         else:
-            # a finished response: every sample of the record was done
-            assert samples == rec.time.size
-            assert np.abs(r.theta).max(initial=0.0) <= theta_ov * (1 + 1e-12)
+            # a finished response: every sample of the record (and its tail) was done
+            assert samples == r.record.time.size
+            assert np.abs(r.theta).max(initial=0.0) <= bound * (1 + 1e-12)
     if r.energy is not None:
         assert all(np.isfinite(v) for v in r.energy.values()), r.energy
         assert r.energy_balance_error < 1e-6, r.energy

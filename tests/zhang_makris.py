@@ -11,8 +11,9 @@ Their linearized equations (eqs 23–24), rotating about the pivot ``s = sign(θ
 It lifts off from rest when ``|a| > g α``, rotating against the push (``s = −sign a``).
 At ``θ = 0`` it impacts: ``θ̇ → r θ̇`` about the other pivot. **Overturning is decided in
 the free motion after the pulse**: there ``θ(t) = s α + A e^{pt} + B e^{−pt}`` and the block
-overturns iff the growing part carries ``|θ|`` away (``s A > 0``); otherwise it returns to
-``θ = 0`` and, with less energy after every impact, never overturns later.
+overturns if the growing part carries ``|θ|`` away (``s A > 0``); otherwise it returns to
+``θ = 0`` and overturns on the other side iff it arrives there faster than ``pα/r`` (a block
+that comes back from beyond α arrives faster than pα: for r near 1 it falls the other way).
 """
 from __future__ import annotations
 
@@ -66,10 +67,22 @@ def rock(p, alpha, r, time, accel):
             t = float(time[later[0]])
             s = -math.copysign(1.0, a(t))
             y = np.zeros(2)
-    else:
-        return False, impacts, peak
+    return free_motion_overturns(p, alpha, r, y, s), impacts, peak
+
+
+def free_motion_overturns(p, alpha, r, y, s):
+    """Does the free motion from ``y = (θ, θ̇)`` about pivot ``s`` overturn? If the growing
+    part carries |θ| away (``s A > 0``), yes. Otherwise the block reaches θ = 0, where the
+    free motion's energy ``½θ̇² − ½p²(θ − sα)²`` gives ``θ̇₀² = θ̇² − p²(θ − sα)² + p²α²``;
+    after the impact (``θ̇ → rθ̇₀``) it overturns on the other side iff ``r|θ̇₀| > pα``, and
+    otherwise never (every later return is slower still)."""
+    if y[0] == 0.0 and y[1] == 0.0:
+        return False
     growing = 0.5 * ((y[0] - s * alpha) + y[1] / p)
-    return bool(s * growing > 0.0), impacts, peak
+    if s * growing > 0.0:
+        return True
+    v0_sq = y[1] ** 2 - p * p * (y[0] - s * alpha) ** 2 + p * p * alpha * alpha
+    return bool(r * r * v0_sq > p * p * alpha * alpha)
 
 
 def overturning_without_impact_amplitude(ratio: float) -> float:

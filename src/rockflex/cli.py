@@ -83,6 +83,9 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
              modes_: Optional[int] = typer.Option(None, "--modes",
                                                   help="modes kept by the surrogate (default 1)"),
              json_: bool = typer.Option(False, "--json", help="print JSON"),
+             overturning: str = typer.Option("free-motion", "--overturning",
+                                             help="free-motion (decided after the record) or threshold "
+                                                  "(stop at the first |θ| = θ_ov)"),
              out: Optional[Path] = typer.Option(None, "--out", help="time series file: .csv, .npz or .nc"),
              plot: Optional[Path] = typer.Option(None, "--plot", help="figure: .png, .pdf or .svg")):
     """Time-history response of a rocking system to a ground motion."""
@@ -103,7 +106,7 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         resp = run(s, ground, model=model, modes=modes_, scale=scale,
-                   series=out is not None or plot is not None)
+                   series=out is not None or plot is not None, overturning=overturning)
     if out is not None:
         write_series(resp, out)
     if plot is not None:
@@ -121,7 +124,9 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
               f"base shear max = {resp.base_shear_max:.6g} N")
     con.print(f"uplifts {resp.uplifts}, impacts {resp.impacts}, "
               + (f"OVERTURNED at t = {resp.overturning_time:.4f} s" if resp.overturned else "no overturning")
-              + "; "
+              + f" ({resp.overturning} rule"
+              + (f", {resp.tail_duration:g} s of zero input after the record" if resp.tail_duration else "")
+              + "); "
               f"energy balance error {resp.energy_balance_error:.2e}")
     for w in resp.warnings:
         con.print(f"warning: {w}")

@@ -7,6 +7,7 @@ returns in a :class:`Response`.
 """
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -16,6 +17,7 @@ import numpy as np
 from .engine import coefficients
 from .engine import kernel as integrator
 from .errors import InputError
+from .model import overturning as overturning_rule
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
 from .model.rocking import RockingSystem
@@ -50,6 +52,11 @@ class Response:
     roof_displacement_max : peak |u_N| (top floor, relative to the base) [m]
     base_shear_max : peak |V_b| = |ιᵀ k_s u_s| [N]
     overturned : bool; ``overturning_time`` [s] or None
+    overturning : the rule that decided it ("free-motion" or "threshold",
+        :mod:`rockflex.model.overturning`); ``overturning_bound`` the |θ| [rad] at which the
+        run would stop; ``overturning_decided_by`` "bound", "free motion", "threshold" or
+        None; ``tail_duration`` [s] of zero input appended after the record (the series
+        and peaks include it). Under "free-motion" ``theta_max`` may exceed θ_ov.
     uplifts, impacts : event counts
     events : list of :class:`Event`
     energy_balance_error : relative error of input work = kinetic + strain + gravity +
@@ -75,6 +82,10 @@ class Response:
     record: Record = field(repr=False)
     _series: tuple | None = field(default=None, repr=False)
     _events: tuple = field(default=((), (), ()), repr=False)
+    overturning: str = overturning_rule.DEFAULT_RULE
+    overturning_bound: float = math.nan
+    overturning_decided_by: str | None = None
+    tail_duration: float = 0.0
 
     @cached_property
     def events(self) -> list:
@@ -174,6 +185,8 @@ class Response:
             "theta_max": self.theta_max, "roof_displacement_max": self.roof_displacement_max,
             "base_shear_max": self.base_shear_max, "overturned": self.overturned,
             "overturning_time": self.overturning_time,
+            "overturning": self.overturning, "overturning_bound": self.overturning_bound,
+            "overturning_decided_by": self.overturning_decided_by, "tail_duration": self.tail_duration,
             "uplifts": self.uplifts, "impacts": self.impacts,
             "energy_balance_error": self.energy_balance_error,
             "theta_overturning": self.hybrid.system.overturning_angle,
@@ -196,7 +209,8 @@ def model_modes(system: RockingSystem, model: str, modes) -> int:
 
 def simulate(system: RockingSystem, record: Record, model: str = "surrogate", modes: int | None = None,
              scale: float = 1.0, *, series: bool = True, energy: bool = True,
-             rest_velocity: float | None = None) -> Response:
+             rest_velocity: float | None = None,
+             overturning: str = overturning_rule.DEFAULT_RULE) -> Response:
     """Seismic response of a rocking system.
 
     Parameters
@@ -211,27 +225,30 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     energy : evaluate the energy balance (Gauss quadrature on the exact solution)
     rest_velocity : podium end-of-Zeno threshold [rad/s] (default
         :data:`~rockflex.hybrid.ZENO_FRACTION` · θ_ov · √(−p²))
+    overturning : "free-motion" (default: past θ_ov, decided in the free motion after the
+        record) or "threshold" (stop at the first |θ| = θ_ov); :mod:`rockflex.model.overturning`
     """
     if not isinstance(record, Record):
         raise InputError("record", "must be a rockflex Record (see rockflex.read_record)")
     k = model_modes(system, model, modes)
+    overturning_rule.check_rule(overturning)
     if scale != 1.0:
         record = record.scaled(scale)
     hs = HybridSystem(system, k, rest_velocity=rest_velocity)
-    return run_hybrid(hs, record, model=model, series=series, energy=energy)
+    return run_hybrid(hs, record, model=model, series=series, energy=energy, overturning=overturning)
 
 
 def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", series: bool = True,
-               energy: bool = True, scale: float = 1.0, warn: bool = True) -> Response:
+               energy: bool = True, scale: float = 1.0, warn: bool = True,
+               overturning: str = overturning_rule.DEFAULT_RULE) -> Response:
     """Run the integrator on a prepared :class:`HybridSystem` (sweeps reuse one).
 
     ``scale`` multiplies the record's acceleration (not validated here: sweeps pass
-    checked factors); ``warn=False`` keeps numerical warnings in the result only."""
+    checked factors); ``warn=False`` keeps numerical warnings in the result only;
+    ``overturning`` the rule (:mod:`rockflex.model.overturning`): under "free-motion"
+    zero input is appended after the record until the free motion is decided."""
+    rule = overturning_rule.check_rule(overturning)
     notes = list(hs.notes)
-    if warn:
-        for msg in notes:
-            warnings.warn(msg, NumericalWarning, stacklevel=3)
-    lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock = hs.kernel_arrays()
     t = np.ascontiguousarray(record.time, dtype=float)
     a = np.ascontiguousarray(record.acceleration, dtype=float)
     if scale != 1.0:
@@ -239,25 +256,45 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
     if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
         h0 = float(np.median(np.diff(t)))
-    step = coefficients.step_coefficients(hs, h0, energy)
-    n = hs.state_size
-    nsamp = t.size
-    cap = 1024 + nsamp // 4               # events; grown (and the run repeated) if too few
-    while True:
-        ys = np.zeros((nsamp if series else 1, lam.shape[1]), complex)
-        ph = np.zeros(nsamp if series else 1)
-        ev_t, ev_k, ev_p = np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap)
-        ev_x = np.zeros((cap if series else 1, n))
-        status, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end = integrator.run(
-            t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock,
-            hs.mo_ground, hs.resisting_moment, hs.overturning_angle, hs.modes, hs.impact,
-            hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
-            series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, coefficients.GAUSS_NODES,
-            coefficients.GAUSS_WEIGHTS)
-        if status == integrator.OK:
-            break
-        cap *= 4
+    theta_bound = overturning_rule.bound(hs, rule)
+    tail, decided_by = 0.0, None
+    out = _integrate(hs, t, a, h0, series, energy, theta_bound)
+    if rule == "free-motion":
+        tail_next = overturning_rule.first_tail(hs)
+        for attempt in range(overturning_rule.TAIL_DOUBLINGS + 2):
+            if out[5]:                                           # |θ| reached the bound
+                break
+            verdict, sign = overturning_rule.free_motion(hs, out[10])
+            if verdict == overturning_rule.SAFE:
+                break
+            if verdict == overturning_rule.OVERTURNS:
+                decided_by = "free motion"
+                break
+            if attempt == overturning_rule.TAIL_DOUBLINGS + 1:
+                decided_by = "free motion" if sign > 0 else None
+                notes.append(f"overturning: the free motion after a {tail:g} s tail of zero input is still "
+                             f"undecided; decided by the sign of its unstable coordinate ({sign:+d})")
+                break
+            tail = tail_next
+            tail_next *= 2.0
+            extra = np.arange(1, int(math.ceil(tail / h0)) + 1) * h0
+            tt = np.concatenate([t, t[-1] + extra])
+            out = _integrate(hs, tt, np.concatenate([a, np.zeros(extra.size)]), h0, series, energy,
+                             theta_bound)
+        if tail > 0.0:
+            record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(extra.size)]),
+                            name=record.name, event=record.event, station=record.station)
+            t = tt
+    if warn:
+        for msg in notes:
+            warnings.warn(msg, NumericalWarning, stacklevel=3)
+    n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end, arrays = out[1:]
+    ys, ph, ev_t, ev_k, ev_p, ev_x = arrays
     t_ov = float(ev_t[n_ev - 1]) if overturned else None
+    if decided_by is not None:
+        overturned, t_ov = True, float(t[done - 1])
+    elif overturned:
+        decided_by = "threshold" if rule == "threshold" else "bound"
     energy_terms = err = None
     if energy:
         kin, pot = hs.kinetic_energy(x_end), hs.potential_energy(x_end)
@@ -275,4 +312,30 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
                     overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[0]),
                     impacts=int(counts[1]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]),
                     energy_balance_error=err,
-                    energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers)
+                    energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers,
+                    overturning=rule, overturning_bound=theta_bound, overturning_decided_by=decided_by,
+                    tail_duration=tail)
+
+
+def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound):
+    """One call of the compiled integrator (repeated with more room for events if they
+    overflow): its outputs and the arrays it filled ``(ys, ph, ev_t, ev_k, ev_p, ev_x)``."""
+    lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock = hs.kernel_arrays()
+    step = coefficients.step_coefficients(hs, h0, energy)
+    n = hs.state_size
+    nsamp = t.size
+    cap = 1024 + nsamp // 4               # events; grown (and the run repeated) if too few
+    while True:
+        ys = np.zeros((nsamp if series else 1, lam.shape[1]), complex)
+        ph = np.zeros(nsamp if series else 1)
+        ev_t, ev_k, ev_p = np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap)
+        ev_x = np.zeros((cap if series else 1, n))
+        out = integrator.run(
+            t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock,
+            hs.mo_ground, hs.resisting_moment, hs.overturning_angle, theta_bound, hs.modes, hs.impact,
+            hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
+            series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, coefficients.GAUSS_NODES,
+            coefficients.GAUSS_WEIGHTS)
+        if out[0] == integrator.OK:
+            return (*out, (ys, ph, ev_t, ev_k, ev_p, ev_x))
+        cap *= 4

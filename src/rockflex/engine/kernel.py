@@ -480,8 +480,8 @@ def _hermite_may_cross(g0, r0, g1, r1, h):
 
 @njit(cache=True)
 def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, sizes,
-        Z_rest, Z_rock, mo_ground, m_r, theta_ov, k, impact_kind, restitution, lever, rest_velocity, Mmat,
-        damp,
+        Z_rest, Z_rock, mo_ground, m_r, theta_ov, theta_bound, k, impact_kind, restitution, lever,
+        rest_velocity, Mmat, damp,
         h0, E, C0, C1, CC, EN, A0, A1, AC, GT, GW, store, energy,
         series, series_phase, ev_time, ev_kind, ev_pivot, ev_state, nodes, weights):
     """Integrate one record. Returns (status, n_events, n_samples_done, peaks(3),
@@ -492,7 +492,10 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     ``GT`` (G,) with weights ``GW`` (G,). ``series`` (n_samples, n) complex receives y
     at each sample when ``store``; ``series_phase`` the pivot s (0 rest). Phase p uses
     the first ``sizes[p]`` coordinates; ``Z_rest``, ``Z_rock``: the augmented matrix
-    of a phase advanced by matrix exponentials (y = x there), or (0, 0)."""
+    of a phase advanced by matrix exponentials (y = x there), or (0, 0). ``theta_ov`` is
+    the overturning angle (it scales the podium's end of Zeno); ``theta_bound`` the |θ| at
+    which the overturn guard stops the run (θ_ov for the threshold rule, beyond it for
+    the free-motion rule, see :mod:`rockflex.model.overturning`)."""
     n = lam.shape[1]
     nk = k + 1
     zero = np.zeros(n, dtype=np.complex128)
@@ -583,10 +586,10 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                     th1, thd1, roof1, vb1 = _fast_step_outputs(E_p, C0_p, C1_p, CC_p, sgn, y, u0, u1, ynew,
                                                                rows[OUT_THETA], rows[OUT_THETA_DOT],
                                                                rows[OUT_ROOF], rows[OUT_SHEAR])
-                    if (-sgn * th1 > 0.0 or sgn * th1 - theta_ov > 0.0
+                    if (-sgn * th1 > 0.0 or sgn * th1 - theta_bound > 0.0
                             or _hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)
-                            or _hermite_may_cross(sgn * th_prev - theta_ov, sgn * thd_prev,
-                                                  sgn * th1 - theta_ov,
+                            or _hermite_may_cross(sgn * th_prev - theta_bound, sgn * thd_prev,
+                                                  sgn * th1 - theta_bound,
                                                   sgn * thd1, h)):
                         suspect = 1
                 if suspect < 0:
@@ -614,7 +617,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             if p == 1 and fresh and not lifted:
                 # a rocking phase started by an impact: its return to θ = 0, predicted
                 tb, in_work = _bounce_return(tau, lam_p, beta_p, gam, Zp, sgn, y, uc, slope, rows, mo_ground,
-                                             m_r, theta_ov, work)
+                                             m_r, theta_bound, work)
                 if tb > 0.0:
                     if in_work:
                         for i in range(m):
@@ -622,9 +625,9 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                     else:
                         _advance(lam_p, beta_p, gam, Zp, sgn, y, tb, uc, slope, ynew)
                     # no overturning before it (cubic Hermite bound of the excursion on (0, tb))
-                    if not _hermite_may_cross(sgn * _dot_re(rows[OUT_THETA], y) - theta_ov,
+                    if not _hermite_may_cross(sgn * _dot_re(rows[OUT_THETA], y) - theta_bound,
                                               sgn * _dot_re(rows[OUT_THETA_DOT], y),
-                                              sgn * _dot_re(rows[OUT_THETA], ynew) - theta_ov,
+                                              sgn * _dot_re(rows[OUT_THETA], ynew) - theta_bound,
                                               sgn * _dot_re(rows[OUT_THETA_DOT], ynew), tb):
                         t_ev, g_ev, at_event = tb, 2, True
             if at_event:
@@ -633,23 +636,23 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 _advance(lam_p, beta_p, gam, Zp, sgn, y, tau, uc, slope, ynew)
                 if uplift_armed:
                     for gk in range(2):
-                        g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
+                        g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_bound, sgn)
                         tt = _first_crossing(gk, tau, g_end, False, lam_p, beta_p, gam, Zp, sgn, y, uc, slope,
-                                             rows, mo_ground, m_r, theta_ov, work)
+                                             rows, mo_ground, m_r, theta_bound, work)
                         if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
                             t_ev, g_ev = tt, gk
                 else:
                     # re-arm once both uplift guards are below zero at the end of the step
-                    if (_guard(0, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0 and
-                            _guard(1, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn) < 0.0):
+                    if (_guard(0, rows, ynew, u1, mo_ground, m_r, theta_bound, sgn) < 0.0 and
+                            _guard(1, rows, ynew, u1, mo_ground, m_r, theta_bound, sgn) < 0.0):
                         uplift_armed = True
             else:
                 _advance(lam_p, beta_p, gam, Zp, sgn, y, tau, uc, slope, ynew)
                 for gk in range(2, 4):
-                    g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_ov, sgn)
+                    g_end = _guard(gk, rows, ynew, u1, mo_ground, m_r, theta_bound, sgn)
                     tt = _first_crossing(gk, tau, g_end, fresh and gk == 2, lam_p, beta_p, gam, Zp, sgn, y,
                                          uc,
-                                         slope, rows, mo_ground, m_r, theta_ov, work)
+                                         slope, rows, mo_ground, m_r, theta_bound, work)
                     if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
                         t_ev, g_ev = tt, gk
                 if fresh and lifted and g_ev < 0 and sgn * _dot_re(rows[OUT_THETA], ynew) <= 0.0:
@@ -672,7 +675,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                     y[i] = ynew[i]
                 fresh = False
                 if p == 0:
-                    mo_prev = _guard(0, rows, y, u1, mo_ground, m_r, theta_ov, sgn) + m_r
+                    mo_prev = _guard(0, rows, y, u1, mo_ground, m_r, theta_bound, sgn) + m_r
                     dmo_prev = _dot_re(mo_rate_p, y) + mo_rate_beta[0] * u1 + mo_ground * slope
                 else:
                     th_prev = _dot_re(rows[OUT_THETA], y)
@@ -692,7 +695,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             te = t0 + tc
             fresh = False
             ue = u0 + slope * tc
-            th = sgn * theta_ov if g_ev == 3 else x[0]
+            th = sgn * theta_bound if g_ev == 3 else x[0]
             if abs(th) > peaks[0]:
                 peaks[0] = abs(th)
             roof = _dot_re(rows[OUT_ROOF], ynew)
@@ -715,7 +718,7 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
                 continue
             if g_ev == 3:
                 overturned = True
-                x[0] = sgn * theta_ov
+                x[0] = sgn * theta_bound
                 n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_OVERTURN, sgn, x)
                 return OK, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x
             # impact at θ = 0

@@ -76,6 +76,16 @@ def series_columns(resp: "Response") -> dict[str, np.ndarray]:
     return cols
 
 
+FOOTER_KEYS = ("overturning", "overturned", "overturning_decided_by", "tail_duration")
+"""Summary keys a CSV series carries in its last line (``# key=value ...``, a comment to CSV readers)."""
+
+
+def series_footer(resp: "Response") -> str:
+    """The CSV's last line: the rule that decided overturning and the run's flags."""
+    doc = resp.summary()
+    return "# " + " ".join(f"{k}={_attr(doc[k])}" for k in FOOTER_KEYS if k in doc)
+
+
 def write_series(resp: "Response", path) -> Path:
     """Write the time series of ``resp`` to ``path`` (.csv, .npz or .nc)."""
     path = check_series_path(path)
@@ -85,7 +95,7 @@ def write_series(resp: "Response", path) -> Path:
         if suffix == ".csv":
             header = ",".join(cols)
             np.savetxt(tmp, np.column_stack(list(cols.values())), delimiter=",", header=header,
-                       comments="", fmt="%.10e")
+                       comments="", fmt="%.10e", footer=series_footer(resp))
         elif suffix == ".npz":
             with open(tmp, "wb") as fh:
                 np.savez_compressed(fh, **cols)

@@ -24,6 +24,7 @@ from .. import validate
 from ..constants import G
 from ..errors import InputError
 from ..io.systems import PRESETS, preset, read_document, system_from_dict
+from ..model.overturning import DEFAULT_RULE
 from ..model.rocking import RockingSystem
 from ..simulate import NumericalWarning, model_modes, simulate
 from ..version import __version__
@@ -259,6 +260,7 @@ def record_demands(system: RockingSystem, response) -> dict:
         "base_shear_coefficient": float(response.base_shear_max) / weight,
         "overturned": bool(response.overturned),
         "overturning_time": response.overturning_time,
+        "overturning": response.overturning,
         "uplifts": int(response.uplifts), "impacts": int(response.impacts),
         "energy_balance_error": response.energy_balance_error,
         "warnings": list(response.warnings),
@@ -466,7 +468,7 @@ class Assessment:
                        "roof_height": float(b.heights[-1]), "weight": float(b.total_mass) * G,
                        "overturning_angle": float(system.overturning_angle), "p2": float(system.p2),
                        "aspect_ratio": float(system.aspect_ratio), "definition": sp.system_document},
-            "model": sp.model, "modes": sp.modes,
+            "model": sp.model, "modes": sp.modes, "overturning": DEFAULT_RULE,
             "hazard": {"spec": sp.document["hazard"], "kind": sp.target.kind,
                        "description": sp.target.description,
                        "parameters": dict(sp.target.parameters)},

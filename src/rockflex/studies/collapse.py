@@ -12,6 +12,7 @@ from ..constants import G
 from ..errors import InputError
 from ..io.records import Record
 from ..model.hybrid import HybridSystem
+from ..model.overturning import DEFAULT_RULE
 from ..simulate import model_modes, run_hybrid
 
 __all__ = ["LADDER", "RTOL", "START_FRACTION", "MAX_FRACTION", "MIN_FRACTION", "CollapseSearch",
@@ -48,7 +49,7 @@ class CollapseSearch:
 
 def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: int | None = None,
                    ladder: float = LADDER, rtol: float = RTOL, start: float | None = None,
-                   max_scale: float | None = None) -> CollapseSearch:
+                   max_scale: float | None = None, overturning: str = DEFAULT_RULE) -> CollapseSearch:
     """The smallest scale factor of ``record`` that overturns ``system``.
 
     A geometric ladder of factors (ratio ``ladder``) from ``start`` up to the first factor
@@ -66,6 +67,7 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
     rtol : relative width at which bisection stops
     start : first factor (default ``0.25 g θ_ov / PGA``)
     max_scale : largest factor tried (default ``1000 g θ_ov / PGA``)
+    overturning : the rule that decides each run (:mod:`rockflex.model.overturning`)
 
     Returns
     -------
@@ -92,7 +94,8 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
     def overturns(f: float) -> bool:
         nonlocal runs
         runs += 1
-        return run_hybrid(hs, record.scaled(f), model=model, series=False, energy=False).overturned
+        return run_hybrid(hs, record.scaled(f), model=model, series=False, energy=False,
+                          overturning=overturning).overturned
 
     if overturns(s):
         hi = s

@@ -46,7 +46,7 @@ _FITS = (("pga_collapse", "pga"), ("sa_collapse", "sa"))
 def fragility(system, records, *, model: str = "surrogate", modes: int | None = None, method: str = "mle",
               out=None, workers=None, scheduler=None, client=None, executor=None, progress=False,
               ladder: float = LADDER, rtol: float = RTOL, start: float | None = None,
-              max_scale: float | None = None):
+              max_scale: float | None = None, overturning: str = "free-motion"):
     """Overturning fragility of one system over a record set.
 
     Parameters
@@ -54,7 +54,7 @@ def fragility(system, records, *, model: str = "surrogate", modes: int | None = 
     system : :class:`~rockflex.model.rocking.RockingSystem`, a system dictionary or a preset name
     records : list of :class:`~rockflex.io.records.Record`, a suite name ("far-field"), or
         a ``records`` table of a sweep specification
-    model, modes : as :func:`rockflex.simulate`; method : "mle" or "moments"
+    model, modes, overturning : as :func:`rockflex.simulate`; method : "mle" or "moments"
     out, workers, scheduler, client, executor, progress : as
         :func:`~rockflex.studies.spectra.run_sweep`
     ladder, rtol, start, max_scale : as :func:`~rockflex.studies.collapse.collapse_scale`
@@ -70,6 +70,7 @@ def fragility(system, records, *, model: str = "surrogate", modes: int | None = 
     if max_scale is not None:
         opts["max_scale"] = max_scale
     kind = {"kind": model} if model == "full" else {"kind": model, "modes": modes or 1}
+    kind["overturning"] = overturning
     spec = spec_from_dict({"system": _system_dict(system), "records": records, "model": kind,
                            "fragility": opts})
     return fragility_sweep(spec, out=out, workers=workers, scheduler=scheduler, client=client,
@@ -142,6 +143,7 @@ def fragility_dataset(spec: SweepSpec, plan: Plan, flat: dict):
     ds["n_censored"] = (sys_dims, ncens)
     set_attrs(ds, FRAGILITY_ATTRS)
     ds.attrs = {"title": "rockflex overturning fragility", "sweep_id": plan.sweep_id, "model": spec.model,
+                "overturning": spec.overturning,
                 "modes": "all" if spec.modes is None else spec.modes, "method": method,
                 "rockflex_version": __version__, "spec": json.dumps(spec.document, default=str),
                 "conventions": "scale factors multiply the records as given (times records.scale); IMs in g"}

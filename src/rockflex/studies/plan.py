@@ -31,6 +31,7 @@ class Plan:
     pulse : as :class:`~rockflex.studies.spec.SweepSpec`;  n_records : records in the set;
     chunk_size : units per chunk;  shape : the grid of units (system axes first);
     options : of the collapse search;  sweep_id : the identity hash (20 hex digits)
+    overturning : the overturning rule (:mod:`rockflex.model.overturning`)
     """
 
     kind: str
@@ -46,6 +47,7 @@ class Plan:
     shape: tuple
     options: dict
     sweep_id: str
+    overturning: str = "free-motion"
 
     @property
     def n_units(self) -> int:
@@ -92,7 +94,7 @@ def make_plan(spec: SweepSpec, kind: str) -> Plan:
     return Plan(kind=kind, system=spec.system, axes=spec.axes, model=spec.model, modes=spec.modes,
                 record_scale=spec.record_scale, scales=spec.scales, pulse=spec.pulse,
                 n_records=len(spec.records), chunk_size=chunk, shape=shape, options=options,
-                sweep_id=_identity(spec, kind, chunk, options))
+                sweep_id=_identity(spec, kind, chunk, options), overturning=spec.overturning)
 
 
 def _identity(spec: SweepSpec, kind: str, chunk: int, options: dict) -> str:
@@ -104,7 +106,7 @@ def _identity(spec: SweepSpec, kind: str, chunk: int, options: dict) -> str:
              "pulse": None if spec.pulse is None else {k: [repr(v) for v in vals]
                                                         for k, vals in spec.pulse.items()},
              "records": [[n_, record_digest(r)] for n_, r in zip(_record_labels(spec), spec.records)],
-             "chunk_size": chunk, "options": options}
+             "chunk_size": chunk, "options": options, "overturning": spec.overturning}
     return hashlib.sha256(json.dumps(ident, sort_keys=True, default=repr).encode()).hexdigest()[:20]
 
 

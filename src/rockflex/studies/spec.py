@@ -12,6 +12,7 @@ import numpy as np
 from .. import validate
 from ..errors import InputError
 from ..io.systems import PRESETS, check_keys, preset, read_system_dict, system_from_dict
+from ..model.overturning import DEFAULT_RULE, check_rule
 from ..simulate import model_modes
 from .axes import axis_values, whole
 from .record_set import record_set
@@ -34,7 +35,7 @@ _ALTERNATIVES = {
 }
 
 _TOP_KEYS = ("system", "sweep", "records", "model", "chunk_size", "fragility")
-_MODEL_KEYS = ("kind", "modes")
+_MODEL_KEYS = ("kind", "modes", "overturning")
 _FRAGILITY_KEYS = ("ladder", "rtol", "start", "max_scale", "method")
 _POSITIVE_FIELDS = ("period", "aspect_ratio", "half_width", "column_half_width", "column_half_height",
                     "story_height", "story_mass", "gamma", "eta", "beam_column_ratio")
@@ -56,6 +57,7 @@ class SweepSpec:
     record_scale : float, ``records.scale`` (times the unit factor for pulses)
     pulse : dict or None (``periods``, ``amplitudes`` tuples)
     model : "surrogate" | "full";  modes : int or None (full)
+    overturning : the overturning rule (``model.overturning``; :mod:`rockflex.model.overturning`)
     chunk_size : int or None;  fragility : dict or None
     document : the specification as JSON-ready data (provenance)
     """
@@ -72,6 +74,7 @@ class SweepSpec:
     chunk_size: int | None
     fragility: dict | None
     document: dict = field(repr=False)
+    overturning: str = DEFAULT_RULE
 
     @property
     def dims(self) -> tuple:
@@ -129,6 +132,7 @@ def spec_from_dict(data: dict, base_dir=".") -> SweepSpec:
             system[alt_table].pop(alt_key, None)
 
     model, modes = _model(data.get("model", {"kind": "surrogate"}))
+    overturning = _overturning(data.get("model", {}))
     recs = record_set(data.get("records"), extra_records, base_dir)
     chunk = data.get("chunk_size")
     if chunk is not None:
@@ -139,10 +143,12 @@ def spec_from_dict(data: dict, base_dir=".") -> SweepSpec:
                          "needs recorded ground motions (records.files, suite or names), not pulses")
     spec = SweepSpec(system=system, axes=tuple(ordered), scales=scales, records=recs.records,
                      record_names=recs.names, record_scale=recs.scale, pulse=recs.pulse,
-                     model=model, modes=modes, chunk_size=chunk, fragility=frag, document={})
+                     model=model, modes=modes, chunk_size=chunk, fragility=frag, document={},
+                     overturning=overturning)
     _check_systems(spec)
     doc = {"system": system, "sweep": {name: list(values) for name, _, values in ordered},
-           "records": recs.document, "model": {"kind": model, "modes": modes}, "chunk_size": chunk,
+           "records": recs.document, "model": {"kind": model, "modes": modes, "overturning": overturning},
+           "chunk_size": chunk,
            "fragility": frag}
     if scales is not None:
         doc["sweep"]["scale"] = list(scales)
@@ -272,6 +278,15 @@ def _model(value):
                              "the full model keeps all modes; give modes only for the surrogate")
         return "full", None
     return "surrogate", whole("model.modes", value.get("modes", 1), minimum=1)
+
+
+def _overturning(value) -> str:
+    """``model.overturning`` (default the free-motion rule), checked."""
+    rule = value.get("overturning", DEFAULT_RULE) if isinstance(value, dict) else DEFAULT_RULE
+    try:
+        return check_rule(rule)
+    except InputError as exc:
+        raise InputError("model.overturning", exc.message) from None
 
 
 def _fragility_options(value):

@@ -134,10 +134,12 @@ def assemble(spec: SweepSpec, plan: Plan, flat: dict):
     ds = ds.transpose(*dims)
     set_attrs(ds, VARIABLE_ATTRS)
     ds.attrs = {"title": "rockflex response spectrum", "sweep_id": plan.sweep_id, "model": spec.model,
+                "overturning": spec.overturning,
                 "modes": "all" if spec.modes is None else spec.modes, "rockflex_version": __version__,
                 "spec": json.dumps(spec.document, default=str),
                 "conventions": ("SI units (m, s, kg, N, rad); pga and sa_t1 in g; "
-                                "θ_max = θ_ov for overturned runs")}
+                                "overturned runs: θ_max where the run stopped (θ_ov under the threshold "
+                                "rule, at most 3 θ_ov under free-motion)")}
     return ds
 
 

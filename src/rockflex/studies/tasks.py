@@ -89,7 +89,7 @@ def _response_unit(plan: Plan, records, hs, load, out, j):
     rec = records[ri]
     if factor != 1.0:
         rec = rec.scaled(factor)
-    r = run_hybrid(hs, rec, model=plan.model, series=False, energy=False)
+    r = run_hybrid(hs, rec, model=plan.model, series=False, energy=False, overturning=plan.overturning)
     out["theta_max"][j] = r.theta_max
     out["roof_displacement_max"][j] = r.roof_displacement_max
     out["base_shear_max"][j] = r.base_shear_max
@@ -105,7 +105,7 @@ def _collapse_unit(plan: Plan, records, hs, ri, out, j):
     rec = records[ri]
     if plan.record_scale != 1.0:
         rec = rec.scaled(plan.record_scale)
-    res = collapse_scale(hs, rec, model=plan.model, **plan.options)
+    res = collapse_scale(hs, rec, model=plan.model, overturning=plan.overturning, **plan.options)
     out["collapse_scale"][j] = res.scale
     out["lower_scale"][j] = res.lower
     out["censored"][j] = res.censored
