@@ -128,8 +128,10 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
               + (f", {resp.tail_duration:g} s of zero input after the record" if resp.tail_duration else "")
               + "); "
               f"energy balance error {resp.energy_balance_error:.2e}")
-    for w in resp.warnings:
-        con.print(f"warning: {w}")
+    con.print(f"least contact reaction {resp.pivot_reaction_min:.3g} of its weight ({resp.lift_off_contact})"
+              + (f"; LIFTED OFF at t = {resp.lift_off_time:.4f} s" if resp.lifted_off else ""))
+    for w in resp.validity:
+        con.print(f"outside the model's validity domain (docs/physics.md): {w}")
 
 
 @app.command()

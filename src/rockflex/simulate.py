@@ -14,9 +14,11 @@ from functools import cached_property
 
 import numpy as np
 
+from .constants import G
 from .engine import coefficients
 from .engine import kernel as integrator
 from .errors import InputError
+from .model import contact
 from .model import overturning as overturning_rule
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
@@ -24,10 +26,18 @@ from .model.rocking import RockingSystem
 
 MODELS = ("full", "surrogate")
 
+SLENDER_LIMIT = 0.3
+"""|θ| [rad] beyond which the linearized moments (sin θ ≈ θ, cos θ ≈ 1) err by more than 1.5 %."""
+
 
 class NumericalWarning(UserWarning):
     """A numerical concern about a run (e.g. an ill-conditioned eigenbasis); also kept
     in :attr:`Response.warnings`."""
+
+
+class LiftOffWarning(UserWarning):
+    """A run in which a contact reaction turned negative (:attr:`Response.lifted_off`):
+    the body would have left its pivot, and the model's contact assumption broke there."""
 
 
 @dataclass
@@ -58,6 +68,11 @@ class Response:
         None; ``tail_duration`` [s] of zero input appended after the record (the series
         and peaks include it). Under "free-motion" ``theta_max`` may exceed θ_ov.
     uplifts, impacts : event counts
+    lifted_off : bool, a contact reaction turned negative (:mod:`rockflex.model.contact`);
+        ``lift_off_time`` [s] the first sample or event at which it was, or None;
+        ``pivot_reaction_min`` the least reaction over the weight its contact carries
+        (foundation: the pivot, ``N/(m_t g)``; podium: the least of the columns under the
+        cap and on the ground); ``lift_off_contact`` the contact that governs it
     events : list of :class:`Event`
     energy_balance_error : relative error of input work = kinetic + strain + gravity +
         damping + impact losses, relative to the gross input work ∫|P_in| dt (None when
@@ -86,6 +101,10 @@ class Response:
     overturning_bound: float = math.nan
     overturning_decided_by: str | None = None
     tail_duration: float = 0.0
+    lifted_off: bool = False
+    lift_off_time: float | None = None
+    pivot_reaction_min: float = 1.0
+    lift_off_contact: str | None = None
 
     @cached_property
     def events(self) -> list:
@@ -178,6 +197,36 @@ class Response:
     def ground_acceleration(self) -> np.ndarray:
         return self._states[3]
 
+    @property
+    def pivot_reaction(self) -> np.ndarray:
+        """(T,) the least contact reaction over the weight it carries (1 at rest; docs/physics.md,
+        "Contact reactions"), from θ̈ = (A x + b_g ü_g + s b_r)_θ̇ of the rocking phase."""
+        times, x, piv, ag = self._states
+        hs, k = self.hybrid, self.modes
+        thdd = x @ hs.A[ROCK, k + 1] + hs.b_ground[ROCK, k + 1] * ag + piv * hs.b_rock[k + 1]
+        levers = np.array(list(contact.contact_levers(hs.system).values()))
+        ratio = 1.0 + np.outer(piv * thdd, levers).min(axis=1) / G
+        return np.where(piv != 0, ratio, 1.0)
+
+    @property
+    def validity(self) -> list:
+        """Where this run left the model's validity domain (docs/physics.md, "Validity
+        domain"), one sentence each; empty when it did not."""
+        out = []
+        if self.lifted_off:
+            out.append(f"lift-off: the {self.lift_off_contact} contact's reaction fell to "
+                       f"{self.pivot_reaction_min:.3g} of its weight at t = {self.lift_off_time:.4g} s "
+                       "(the model holds the pivot down)")
+        theta_ov = self.hybrid.overturning_angle
+        if theta_ov > SLENDER_LIMIT or self.theta_max > SLENDER_LIMIT:
+            big = max(theta_ov, self.theta_max)
+            out.append(f"slenderness: |θ| reached {big:.3g} rad > {SLENDER_LIMIT:g} rad, where sin θ ≈ θ "
+                       "errs by more than 1.5 %")
+        if any(e.kind == "rest" for e in self.events):
+            out.append("Zeno end: a podium's impact sequence was cut at rest_velocity")
+        out.extend(f"numerics: {w}" for w in self.warnings)
+        return out
+
     def summary(self) -> dict:
         """The JSON keys of DESIGN.md §3."""
         return {
@@ -187,6 +236,9 @@ class Response:
             "overturning_time": self.overturning_time,
             "overturning": self.overturning, "overturning_bound": self.overturning_bound,
             "overturning_decided_by": self.overturning_decided_by, "tail_duration": self.tail_duration,
+            "lifted_off": self.lifted_off, "lift_off_time": self.lift_off_time,
+            "pivot_reaction_min": self.pivot_reaction_min, "lift_off_contact": self.lift_off_contact,
+            "validity": self.validity,
             "uplifts": self.uplifts, "impacts": self.impacts,
             "energy_balance_error": self.energy_balance_error,
             "theta_overturning": self.hybrid.system.overturning_angle,
@@ -257,8 +309,9 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
         h0 = float(np.median(np.diff(t)))
     theta_bound = overturning_rule.bound(hs, rule)
+    lift = contact.lift_off_acceleration(hs.system)
     tail, decided_by = 0.0, None
-    out = _integrate(hs, t, a, h0, series, energy, theta_bound)
+    out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift)
     if rule == "free-motion":
         tail_next = overturning_rule.first_tail(hs)
         for attempt in range(overturning_rule.TAIL_DOUBLINGS + 2):
@@ -280,15 +333,23 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
             extra = np.arange(1, int(math.ceil(tail / h0)) + 1) * h0
             tt = np.concatenate([t, t[-1] + extra])
             out = _integrate(hs, tt, np.concatenate([a, np.zeros(extra.size)]), h0, series, energy,
-                             theta_bound)
+                             theta_bound, lift)
         if tail > 0.0:
             record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(extra.size)]),
                             name=record.name, event=record.event, station=record.station)
             t = tt
+    n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end, arrays = out[1:]
+    reactions = contact.reactions(hs.system, float(peaks[3]))
+    governing = min(reactions, key=reactions.get)
+    lift_time = float(peaks[4]) if peaks[4] >= 0.0 else None
     if warn:
         for msg in notes:
             warnings.warn(msg, NumericalWarning, stacklevel=3)
-    n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end, arrays = out[1:]
+        if lift_time is not None:
+            warnings.warn(f"lift-off: the {governing} contact's reaction fell to "
+                          f"{reactions[governing]:.3g} of its weight (first below zero at t = "
+                          f"{lift_time:.4g} s); the model holds the pivot down there", LiftOffWarning,
+                          stacklevel=3)
     ys, ph, ev_t, ev_k, ev_p, ev_x = arrays
     t_ov = float(ev_t[n_ev - 1]) if overturned else None
     if decided_by is not None:
@@ -314,10 +375,11 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
                     energy_balance_error=err,
                     energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers,
                     overturning=rule, overturning_bound=theta_bound, overturning_decided_by=decided_by,
-                    tail_duration=tail)
+                    tail_duration=tail, lifted_off=lift_time is not None, lift_off_time=lift_time,
+                    pivot_reaction_min=reactions[governing], lift_off_contact=governing)
 
 
-def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound):
+def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_accel):
     """One call of the compiled integrator (repeated with more room for events if they
     overflow): its outputs and the arrays it filled ``(ys, ph, ev_t, ev_k, ev_p, ev_x)``."""
     lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock = hs.kernel_arrays()
@@ -332,7 +394,8 @@ def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound):
         ev_x = np.zeros((cap if series else 1, n))
         out = integrator.run(
             t, a, lam, V, W, beta, gam, outputs, mo_rate_row, mo_rate_beta, sizes, Z_rest, Z_rock,
-            hs.mo_ground, hs.resisting_moment, hs.overturning_angle, theta_bound, hs.modes, hs.impact,
+            hs.mo_ground, hs.resisting_moment, hs.overturning_angle, theta_bound, lift_accel, hs.modes,
+            hs.impact,
             hs.restitution, hs.lever, hs.rest_velocity, hs.M, hs.damping_diag, h0, *step,
             series, energy, ys, ph, ev_t, ev_k, ev_p, ev_x, coefficients.GAUSS_NODES,
             coefficients.GAUSS_WEIGHTS)

@@ -469,6 +469,15 @@ def _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, t, kind, pivot, x)
     return n_ev + 1
 
 
+@njit(cache=True, inline="always")
+def _track_reaction(peaks, s_thdd, t, lift_accel):
+    """Keep the least s·θ̈ (peaks[3]) and the first time it fell below lift_accel (peaks[4])."""
+    if s_thdd < peaks[3]:
+        peaks[3] = s_thdd
+    if s_thdd < lift_accel and peaks[4] < 0.0:
+        peaks[4] = t
+
+
 @njit(cache=True)
 def _hermite_may_cross(g0, r0, g1, r1, h):
     """Can a guard that is ≤ 0 at both ends of a step of length h cross zero inside it?
@@ -480,8 +489,8 @@ def _hermite_may_cross(g0, r0, g1, r1, h):
 
 @njit(cache=True)
 def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_beta, sizes,
-        Z_rest, Z_rock, mo_ground, m_r, theta_ov, theta_bound, k, impact_kind, restitution, lever,
-        rest_velocity, Mmat, damp,
+        Z_rest, Z_rock, mo_ground, m_r, theta_ov, theta_bound, lift_accel, k, impact_kind, restitution,
+        lever, rest_velocity, Mmat, damp,
         h0, E, C0, C1, CC, EN, A0, A1, AC, GT, GW, store, energy,
         series, series_phase, ev_time, ev_kind, ev_pivot, ev_state, nodes, weights):
     """Integrate one record. Returns (status, n_events, n_samples_done, peaks(3),
@@ -495,7 +504,11 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     of a phase advanced by matrix exponentials (y = x there), or (0, 0). ``theta_ov`` is
     the overturning angle (it scales the podium's end of Zeno); ``theta_bound`` the |θ| at
     which the overturn guard stops the run (θ_ov for the threshold rule, beyond it for
-    the free-motion rule, see :mod:`rockflex.model.overturning`)."""
+    the free-motion rule, see :mod:`rockflex.model.overturning`). ``peaks[3]`` receives the
+    least ``s·θ̈`` over the rocking samples and events (0 if it never falls below: at rest
+    the contacts carry the weight), ``peaks[4]`` the first time it fell below
+    ``lift_accel`` (a contact reaction turned negative, :mod:`rockflex.model.contact`) or
+    −1."""
     n = lam.shape[1]
     nk = k + 1
     zero = np.zeros(n, dtype=np.complex128)
@@ -503,7 +516,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
     ynew = np.zeros(n, dtype=np.complex128)
     work = np.zeros(n, dtype=np.complex128)
     x = np.zeros(V.shape[1])
-    peaks = np.zeros(3)
+    peaks = np.zeros(5)
+    peaks[4] = -1.0
     counts = np.zeros(3, dtype=np.int64)   # uplifts, impacts, general (sub)steps
     w_in = 0.0
     w_d = 0.0
@@ -704,6 +718,9 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             vb = _dot_re(rows[OUT_SHEAR], ynew)
             if abs(vb) > peaks[2]:
                 peaks[2] = abs(vb)
+            if p == 1:
+                s_thdd = sgn * _dot_re_rate(rows[OUT_THETA_DOT], lam_p, beta_p, gam, Zp, sgn, ynew, ue)
+                _track_reaction(peaks, s_thdd, te, lift_accel)
             if n_ev + 3 > cap:
                 return EVENTS_FULL, n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x
             if g_ev <= 1:
@@ -749,6 +766,8 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             if not to_rest:
                 sgn = -sgn
                 phase, fresh, lifted = 1, True, False
+                s_thdd = sgn * _dot_re_rate(rows[OUT_THETA_DOT], lam_p, beta_p, gam, Zp, sgn, y, ue)
+                _track_reaction(peaks, s_thdd, te, lift_accel)
                 continue
             if impact_kind == 1:               # the end of a podium's Zeno sequence
                 n_ev = _record_event(n_ev, ev_time, ev_kind, ev_pivot, ev_state, te, EV_REST, 0.0, x)
@@ -776,6 +795,9 @@ def run(time, accel, lam, V, W, beta, gam_rock, outputs, mo_rate_row, mo_rate_be
             peaks[1] = abs(roof)
         if abs(vb) > peaks[2]:
             peaks[2] = abs(vb)
+        if p == 1:
+            s_thdd = sgn * _dot_re_rate(rows[OUT_THETA_DOT], lam_p, beta_p, gam, Zp, sgn, y, u1)
+            _track_reaction(peaks, s_thdd, time[j + 1], lift_accel)
         if j & 255 == 255:
             _flush_tiny(y)
         if store:

@@ -65,7 +65,8 @@ def series_columns(resp: "Response") -> dict[str, np.ndarray]:
     """The time series of a response as named columns (SI units)."""
     cols = {"time": resp.time, "ground_acceleration": resp.ground_acceleration, "pivot": resp.pivot,
             "theta": resp.theta, "theta_dot": resp.theta_dot, "roof_displacement": resp.roof_displacement,
-            "base_shear": resp.base_shear, "overturning_moment": resp.overturning_moment}
+            "base_shear": resp.base_shear, "overturning_moment": resp.overturning_moment,
+            "pivot_reaction": resp.pivot_reaction}
     for n in range(resp.modes):
         cols[f"D{n + 1}"] = resp.D[:, n]
         cols[f"q{n + 1}"] = resp.q[:, n]
@@ -76,7 +77,8 @@ def series_columns(resp: "Response") -> dict[str, np.ndarray]:
     return cols
 
 
-FOOTER_KEYS = ("overturning", "overturned", "overturning_decided_by", "tail_duration")
+FOOTER_KEYS = ("overturning", "overturned", "overturning_decided_by", "tail_duration", "lifted_off",
+               "lift_off_time", "pivot_reaction_min")
 """Summary keys a CSV series carries in its last line (``# key=value ...``, a comment to CSV readers)."""
 
 

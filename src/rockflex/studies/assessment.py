@@ -26,7 +26,7 @@ from ..errors import InputError
 from ..io.systems import PRESETS, preset, read_document, system_from_dict
 from ..model.overturning import DEFAULT_RULE
 from ..model.rocking import RockingSystem
-from ..simulate import NumericalWarning, model_modes, simulate
+from ..simulate import LiftOffWarning, NumericalWarning, model_modes, simulate
 from ..version import __version__
 from .executors import get_executor, worker_count
 from .hazard import TargetSpectrum, target_spectrum
@@ -286,6 +286,7 @@ def _run_one(job: _RunJob, i: int) -> dict:
     record = job.records[i].scaled(job.scales[i])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumericalWarning)
+        warnings.simplefilter("ignore", LiftOffWarning)      # flagged per record (lifted_off)
         resp = simulate(job.system, record, model=job.model, modes=job.modes)
     return record_demands(job.system, resp)
 
@@ -397,6 +398,7 @@ def acceptance(records, criteria: Mapping, risk_category: str = "II",
     (summary, checks, acceptable, reasons)
         summary : ``<quantity>_mean`` for every quantity of :data:`QUANTITIES` (the mean
         of :func:`suite_mean`; None when unbounded), ``overturned_count``,
+        ``lifted_off_count`` (runs whose contact lifted off: counted, not excluded),
         ``unacceptable_count``, ``permitted_unacceptable``, ``records``, and
         ``arithmetic`` (the plain means over every record, for information);
         checks : {criterion: {``limit``, ``value``, ``ok``, ``clause``}} and
@@ -417,7 +419,9 @@ def acceptance(records, criteria: Mapping, risk_category: str = "II",
     allowed = permitted_unacceptable(risk_category, n)
     summary.update(overturned_count=int(sum(bool(r["overturned"]) for r in records)),
                    unacceptable_count=int(bad.sum()), permitted_unacceptable=allowed, records=n,
-                   arithmetic=arithmetic)
+                   arithmetic=arithmetic,
+                   # flagged, not excluded: a lifted-off run counts in every mean as computed
+                   lifted_off_count=int(sum(bool(r.get("lifted_off", False)) for r in records)))
     checks = {}
     for name, limit in criteria.items():
         value = summary.get(name)

@@ -6,6 +6,7 @@ overturning rung; a pocket of overturning narrower than one rung below it can be
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 from ..constants import G
@@ -13,7 +14,7 @@ from ..errors import InputError
 from ..io.records import Record
 from ..model.hybrid import HybridSystem
 from ..model.overturning import DEFAULT_RULE
-from ..simulate import model_modes, run_hybrid
+from ..simulate import LiftOffWarning, model_modes, run_hybrid
 
 __all__ = ["LADDER", "RTOL", "START_FRACTION", "MAX_FRACTION", "MIN_FRACTION", "CollapseSearch",
            "collapse_scale"]
@@ -39,12 +40,15 @@ class CollapseSearch:
     lower : largest factor found below ``scale`` that does not overturn (0 if none)
     censored : no overturning up to ``max_scale``
     runs : analyses run
+    lifted_off : a contact lifted off in the run at ``scale`` (flagged, not excluded: the
+        scale is still the model's answer, outside its contact assumption)
     """
 
     scale: float
     lower: float
     censored: bool
     runs: int
+    lifted_off: bool = False
 
 
 def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: int | None = None,
@@ -90,19 +94,24 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
     if not (s > 0 and smax > 0):
         raise InputError("start", "start and max_scale must be > 0")
     runs = 0
+    lifted = {}
 
     def overturns(f: float) -> bool:
         nonlocal runs
         runs += 1
-        return run_hybrid(hs, record.scaled(f), model=model, series=False, energy=False,
-                          overturning=overturning).overturned
+        with warnings.catch_warnings():          # lift-off is flagged in the result instead
+            warnings.simplefilter("ignore", LiftOffWarning)
+            r = run_hybrid(hs, record.scaled(f), model=model, series=False, energy=False,
+                           overturning=overturning)
+        lifted[f] = r.lifted_off
+        return r.overturned
 
     if overturns(s):
         hi = s
         while True:
             lo = hi / ladder
             if lo < MIN_FRACTION * ref:
-                return CollapseSearch(hi, 0.0, False, runs)
+                return CollapseSearch(hi, 0.0, False, runs, lifted[hi])
             if not overturns(lo):
                 break
             hi = lo
@@ -110,7 +119,7 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
         lo = s
         while True:
             if lo >= smax:
-                return CollapseSearch(lo, lo, True, runs)
+                return CollapseSearch(lo, lo, True, runs, lifted[lo])
             hi = min(lo * ladder, smax)
             if overturns(hi):
                 break
@@ -121,4 +130,4 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
             hi = mid
         else:
             lo = mid
-    return CollapseSearch(hi, lo, False, runs)
+    return CollapseSearch(hi, lo, False, runs, lifted[hi])

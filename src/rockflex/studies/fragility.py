@@ -37,6 +37,9 @@ FRAGILITY_ATTRS = dict(VARIABLE_ATTRS, **{
     "median_sa": ("lognormal fragility median, Sa(T_1)", "g"),
     "beta_sa": ("lognormal dispersion β, Sa(T_1)", "1"),
     "n_censored": ("records that did not overturn up to max_scale", "1"),
+    "lifted_off": ("a contact lifted off in the run at collapse_scale (flagged, not excluded from the fits)",
+                   "1"),
+    "n_lifted_off": ("records whose run at collapse_scale lifted off (counted in the fits)", "1"),
 })
 """(long name, units) of every variable and coordinate of the fragility datasets."""
 
@@ -141,6 +144,7 @@ def fragility_dataset(spec: SweepSpec, plan: Plan, flat: dict):
     for k, v in fits.items():
         ds[k] = (sys_dims, v)
     ds["n_censored"] = (sys_dims, ncens)
+    ds["n_lifted_off"] = ds["lifted_off"].sum("record").astype(np.int32)
     set_attrs(ds, FRAGILITY_ATTRS)
     ds.attrs = {"title": "rockflex overturning fragility", "sweep_id": plan.sweep_id, "model": spec.model,
                 "overturning": spec.overturning,

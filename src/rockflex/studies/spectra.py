@@ -38,6 +38,8 @@ VARIABLE_ATTRS = {
     "uplifts": ("number of uplifts", "1"),
     "impacts": ("number of impacts", "1"),
     "warned": ("the engine issued a numerical warning (ill-conditioned eigenbasis)", "1"),
+    "lifted_off": ("a contact reaction turned negative (outside the model; flagged, not excluded)", "1"),
+    "pivot_reaction_min": ("least contact reaction over the weight it carries", "1"),
     "T1": ("fixed-base fundamental period", "s"),
     "theta_ov": ("overturning angle θ_ov", "rad"),
     "p": ("rocking frequency √(−p²)", "rad/s"),
@@ -130,7 +132,8 @@ def assemble(spec: SweepSpec, plan: Plan, flat: dict):
     ds["theta_ratio"] = ds["theta_max"] / ds["theta_ov"]
     ds["roof_drift_ratio"] = ds["roof_displacement_max"] / ds["roof_height"]
     ds["base_shear_coefficient"] = ds["base_shear_max"] / ds["weight"]
-    ds = ds[[*RESPONSE_VARIABLES, "overturned", "overturning_time", "uplifts", "impacts", "warned"]]
+    ds = ds[[*RESPONSE_VARIABLES, "overturned", "overturning_time", "uplifts", "impacts", "warned",
+             "lifted_off", "pivot_reaction_min"]]
     ds = ds.transpose(*dims)
     set_attrs(ds, VARIABLE_ATTRS)
     ds.attrs = {"title": "rockflex response spectrum", "sweep_id": plan.sweep_id, "model": spec.model,
@@ -182,12 +185,18 @@ def set_attrs(ds, attrs: dict):
 
 def summarize(ds):
     """Statistics across records: quantiles 0.16, 0.5, 0.84 of the response variables
-    (dim ``quantile``), ``overturned_fraction``, ``uplifted_fraction`` and ``records``
-    (their number). Every record counts (an overturned run with θ_max = θ_ov)."""
+    (dim ``quantile``), ``overturned_fraction``, ``uplifted_fraction``, ``lifted_off_fraction``
+    and ``records`` (their number). Every record counts (an overturned run with the θ_max at
+    which it stopped, a lifted-off run as computed: flagged by lifted_off_fraction, not
+    excluded)."""
     resp = [v for v in RESPONSE_VARIABLES if v in ds]
     out = ds[resp].quantile(list(QUANTILES), dim="record")
     out["overturned_fraction"] = ds["overturned"].astype(float).mean("record")
     out["uplifted_fraction"] = (ds["uplifts"] > 0).astype(float).mean("record")
+    out["lifted_off_fraction"] = ds["lifted_off"].astype(float).mean("record")
+    out["lifted_off_fraction"].attrs = {
+        "long_name": "fraction of records in which a contact lifted off (counted in every statistic, not "
+                     "excluded)", "units": "1"}
     out["overturned_fraction"].attrs = {"long_name": "fraction of records that overturn", "units": "1"}
     out["uplifted_fraction"].attrs = {"long_name": "fraction of records that uplift", "units": "1"}
     out = out.assign_coords(records=ds.sizes["record"])

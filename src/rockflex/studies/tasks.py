@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.hybrid import HybridSystem
-from ..simulate import model_modes, run_hybrid
+from ..simulate import LiftOffWarning, model_modes, run_hybrid
 from .collapse import collapse_scale
 from .plan import Plan
 from .spec import build_system
@@ -17,10 +17,11 @@ __all__ = ["RESPONSE_FIELDS", "COLLAPSE_FIELDS", "fields", "ChunkJob", "compute_
 
 RESPONSE_FIELDS = {"theta_max": np.float64, "roof_displacement_max": np.float64, "base_shear_max": np.float64,
                    "overturned": np.bool_, "overturning_time": np.float64, "uplifts": np.int32,
-                   "impacts": np.int32, "warned": np.bool_}
+                   "impacts": np.int32, "warned": np.bool_, "lifted_off": np.bool_,
+                   "pivot_reaction_min": np.float64}
 """Per analysis of a ``response`` plan: name → dtype."""
 COLLAPSE_FIELDS = {"collapse_scale": np.float64, "lower_scale": np.float64, "censored": np.bool_,
-                   "runs": np.int32}
+                   "runs": np.int32, "lifted_off": np.bool_}
 """Per search of a ``collapse`` plan: name → dtype."""
 
 
@@ -89,7 +90,9 @@ def _response_unit(plan: Plan, records, hs, load, out, j):
     rec = records[ri]
     if factor != 1.0:
         rec = rec.scaled(factor)
-    r = run_hybrid(hs, rec, model=plan.model, series=False, energy=False, overturning=plan.overturning)
+    with warnings.catch_warnings():              # lift-off is flagged in the dataset instead
+        warnings.simplefilter("ignore", LiftOffWarning)
+        r = run_hybrid(hs, rec, model=plan.model, series=False, energy=False, overturning=plan.overturning)
     out["theta_max"][j] = r.theta_max
     out["roof_displacement_max"][j] = r.roof_displacement_max
     out["base_shear_max"][j] = r.base_shear_max
@@ -98,6 +101,8 @@ def _response_unit(plan: Plan, records, hs, load, out, j):
     out["uplifts"][j] = r.uplifts
     out["impacts"][j] = r.impacts
     out["warned"][j] = bool(r.warnings)
+    out["lifted_off"][j] = r.lifted_off
+    out["pivot_reaction_min"][j] = r.pivot_reaction_min
 
 
 def _collapse_unit(plan: Plan, records, hs, ri, out, j):
@@ -110,3 +115,4 @@ def _collapse_unit(plan: Plan, records, hs, ri, out, j):
     out["lower_scale"][j] = res.lower
     out["censored"][j] = res.censored
     out["runs"][j] = res.runs
+    out["lifted_off"][j] = res.lifted_off
