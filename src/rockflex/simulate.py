@@ -313,31 +313,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     tail, decided_by = 0.0, None
     out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift)
     if rule == "free-motion":
-        tail_next = overturning_rule.first_tail(hs)
-        for attempt in range(overturning_rule.TAIL_DOUBLINGS + 2):
-            if out[5]:                                           # |θ| reached the bound
-                break
-            verdict, sign = overturning_rule.free_motion(hs, out[10])
-            if verdict == overturning_rule.SAFE:
-                break
-            if verdict == overturning_rule.OVERTURNS:
-                decided_by = "free motion"
-                break
-            if attempt == overturning_rule.TAIL_DOUBLINGS + 1:
-                decided_by = "free motion" if sign > 0 else None
-                notes.append(f"overturning: the free motion after a {tail:g} s tail of zero input is still "
-                             f"undecided; decided by the sign of its unstable coordinate ({sign:+d})")
-                break
-            tail = tail_next
-            tail_next *= 2.0
-            extra = np.arange(1, int(math.ceil(tail / h0)) + 1) * h0
-            tt = np.concatenate([t, t[-1] + extra])
-            out = _integrate(hs, tt, np.concatenate([a, np.zeros(extra.size)]), h0, series, energy,
-                             theta_bound, lift)
-        if tail > 0.0:
-            record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(extra.size)]),
-                            name=record.name, event=record.event, station=record.station)
-            t = tt
+        out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, series, energy,
+                                                             theta_bound, lift, out, notes)
     n_ev, done, peaks, counts, overturned, w_in, w_d, loss, w_gross, x_end, arrays = out[1:]
     reactions = contact.reactions(hs.system, float(peaks[3]))
     governing = min(reactions, key=reactions.get)
@@ -377,6 +354,40 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
                     overturning=rule, overturning_bound=theta_bound, overturning_decided_by=decided_by,
                     tail_duration=tail, lifted_off=lift_time is not None, lift_off_time=lift_time,
                     pivot_reaction_min=reactions[governing], lift_off_contact=governing)
+
+
+def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, out, notes):
+    """The free-motion rule after a run: append zero input (doubling tails) until the free
+    motion is decided (:func:`rockflex.model.overturning.free_motion`). Returns the last
+    run's outputs, the record and times with the tail, its length [s] and what decided an
+    overturning ("free motion", or None: the bound, or not overturned)."""
+    tail, decided_by = 0.0, None
+    tail_next = overturning_rule.first_tail(hs)
+    for attempt in range(overturning_rule.TAIL_DOUBLINGS + 2):
+        if out[5]:                                           # |θ| reached the bound
+            break
+        verdict, sign = overturning_rule.free_motion(hs, out[10])
+        if verdict == overturning_rule.SAFE:
+            break
+        if verdict == overturning_rule.OVERTURNS:
+            decided_by = "free motion"
+            break
+        if attempt == overturning_rule.TAIL_DOUBLINGS + 1:
+            decided_by = "free motion" if sign > 0 else None
+            notes.append(f"overturning: the free motion after a {tail:g} s tail of zero input is still "
+                         f"undecided; decided by the sign of its unstable coordinate ({sign:+d})")
+            break
+        tail = tail_next
+        tail_next *= 2.0
+        extra = np.arange(1, int(math.ceil(tail / h0)) + 1) * h0
+        tt = np.concatenate([t, t[-1] + extra])
+        out = _integrate(hs, tt, np.concatenate([a, np.zeros(extra.size)]), h0, series, energy,
+                         theta_bound, lift)
+    if tail > 0.0:
+        record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(extra.size)]),
+                        name=record.name, event=record.event, station=record.station)
+        t = tt
+    return out, record, t, tail, decided_by
 
 
 def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_accel):
