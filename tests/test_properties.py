@@ -40,7 +40,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import rockflex as rf
-from rockflex.simulate import NumericalWarning, run_hybrid
+from rockflex.simulate import LiftOffWarning, NumericalWarning, run_hybrid
 
 settings.register_profile("ci", max_examples=25, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow])
@@ -129,9 +129,11 @@ SERIES = ("time", "theta", "theta_dot", "D", "story_displacements", "roof_displa
 
 def _simulate(*args, **kw):
     """rf.simulate, with an ill-conditioned eigenbasis (a documented NumericalWarning,
-    also kept in Response.warnings) allowed; any other warning still fails the test."""
+    also kept in Response.warnings) and lift-off (a LiftOffWarning, kept in
+    Response.lifted_off) allowed; any other warning still fails the test."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumericalWarning)
+        warnings.simplefilter("ignore", LiftOffWarning)
         return rf.simulate(*args, **kw)
 
 
