@@ -63,7 +63,8 @@ def test_overturning_matches_independent_integration():
     b = _buildings()["shear10"]
     s = _system(b, "podium")
     rec = _record("Northridge", 1.0)
-    ours = rf.simulate(s, rec, model="full", series=False)
+    # the reference integrator stops at the first |θ| = θ_ov: the threshold rule
+    ours = rf.simulate(s, rec, model="full", series=False, overturning="threshold")
     ref = reference_response(b.mass, b.stiffness, b.damping_matrix, b.heights, _base_dict(s), rec.time,
                              rec.acceleration, rest_velocity=ours.hybrid.rest_velocity,
                              rest_amplitude=ours.hybrid.rest_amplitude)
