@@ -7,6 +7,7 @@ returns in a :class:`Response`.
 """
 from __future__ import annotations
 
+import math
 import warnings
 import weakref
 from dataclasses import dataclass, field
@@ -14,6 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .constants import G
 from .display import html_table
 from .engine import kernel
 from .engine.coefficients import nominal_step
@@ -21,6 +23,8 @@ from .engine.events import EVENT_NAMES, Status
 from .engine.records import (
     COUNT_IMPACTS,
     COUNT_UPLIFTS,
+    PEAK_LIFT_OFF_TIME,
+    PEAK_REACTION,
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
@@ -34,6 +38,8 @@ from .engine.records import (
     inertia_record,
 )
 from .errors import InputError
+from .model import contact as contact_model
+from .model import overturning as overturning_rule
 from .model.gravity import with_gravity
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
@@ -58,9 +64,18 @@ def step_coefficients(hs: HybridSystem, h: float, energy: bool = True) -> Step:
     return steps[(h, energy)]
 
 
+SLENDER_LIMIT = 0.3
+"""|θ| [rad] beyond which the linearized moments (sin θ ≈ θ, cos θ ≈ 1) err by more than 1.5 %."""
+
+
 class NumericalWarning(UserWarning):
     """A numerical concern about a run (e.g. an ill-conditioned eigenbasis); also kept
     in :attr:`Response.warnings`."""
+
+
+class LiftOffWarning(UserWarning):
+    """A run in which a contact reaction turned negative (:attr:`Response.lifted_off`):
+    the body would have left its pivot, and the model's contact assumption broke there."""
 
 
 @dataclass
@@ -85,7 +100,17 @@ class Response:
     roof_displacement_max : peak |u_N| (top floor, relative to the base) [m]
     base_shear_max : peak |V_b| = |ιᵀ k_s u_s| [N]
     overturned : bool; ``overturning_time`` [s] or None
+    overturning : the rule that decided it ("free-motion" or "threshold",
+        :mod:`rockflex.model.overturning`); ``overturning_bound`` the |θ| [rad] at which the
+        run would stop; ``overturning_decided_by`` "bound", "free motion", "threshold" or
+        None; ``tail_duration`` [s] of zero input appended after the record (the series
+        and peaks include it). Under "free-motion" ``theta_max`` may exceed θ_ov.
     uplifts, impacts : event counts
+    lifted_off : bool, a contact reaction turned negative (:mod:`rockflex.model.contact`);
+        ``lift_off_time`` [s] the first sample or event at which it was, or None;
+        ``pivot_reaction_min`` the least reaction over the weight its contact carries
+        (foundation: the pivot, ``N/(m_t g)``; podium: the least of the columns under the
+        cap and on the ground); ``lift_off_contact`` the contact that governs it
     events : list of :class:`Event`
     energy_balance_error : relative error of input work = kinetic + strain + gravity +
         damping + impact losses, relative to the gross input work Σ|∫P_in dt| (the input
@@ -110,6 +135,14 @@ class Response:
     record: Record = field(repr=False)
     _series: tuple | None = field(default=None, repr=False)
     _events: tuple = field(default=((), (), ()), repr=False)
+    overturning: str = overturning_rule.DEFAULT_RULE
+    overturning_bound: float = math.nan
+    overturning_decided_by: str | None = None
+    tail_duration: float = 0.0
+    lifted_off: bool = False
+    lift_off_time: float | None = None
+    pivot_reaction_min: float = 1.0
+    lift_off_contact: str | None = None
 
     @cached_property
     def events(self) -> list:
@@ -215,6 +248,36 @@ class Response:
     def ground_acceleration(self) -> np.ndarray:
         return self._states[3]
 
+    @property
+    def pivot_reaction(self) -> np.ndarray:
+        """(T,) the least contact reaction over the weight it carries (1 at rest; docs/physics.md,
+        "Contact reactions"), from θ̈ = (A x + b_g ü_g + s b_r)_θ̇ of the rocking phase."""
+        times, x, piv, ag = self._states
+        hs, k = self.hybrid, self.modes
+        thdd = x @ hs.A[ROCK, k + 1] + hs.b_ground[ROCK, k + 1] * ag + piv * hs.b_rock[k + 1]
+        levers = np.array(list(contact_model.contact_levers(hs.system).values()))
+        ratio = 1.0 + np.outer(piv * thdd, levers).min(axis=1) / G
+        return np.where(piv != 0, ratio, 1.0)
+
+    @property
+    def validity(self) -> list:
+        """Where this run left the model's validity domain (docs/physics.md, "Validity
+        domain"), one sentence each; empty when it did not."""
+        out = []
+        if self.lifted_off:
+            out.append(f"lift-off: the {self.lift_off_contact} contact's reaction fell to "
+                       f"{self.pivot_reaction_min:.3g} of its weight at t = {self.lift_off_time:.4g} s "
+                       "(the model holds the pivot down)")
+        theta_ov = self.hybrid.overturning_angle
+        if theta_ov > SLENDER_LIMIT or self.theta_max > SLENDER_LIMIT:
+            big = max(theta_ov, self.theta_max)
+            out.append(f"slenderness: |θ| reached {big:.3g} rad > {SLENDER_LIMIT:g} rad, where sin θ ≈ θ "
+                       "errs by more than 1.5 %")
+        if any(e.kind == "rest" for e in self.events):
+            out.append("Zeno end: a podium's impact sequence was cut at rest_velocity")
+        out.extend(f"numerics: {w}" for w in self.warnings)
+        return out
+
     def summary(self) -> dict:
         """The JSON keys of DESIGN.md §3."""
         return {
@@ -222,6 +285,11 @@ class Response:
             "theta_max": self.theta_max, "roof_displacement_max": self.roof_displacement_max,
             "base_shear_max": self.base_shear_max, "overturned": self.overturned,
             "overturning_time": self.overturning_time,
+            "overturning": self.overturning, "overturning_bound": self.overturning_bound,
+            "overturning_decided_by": self.overturning_decided_by, "tail_duration": self.tail_duration,
+            "lifted_off": self.lifted_off, "lift_off_time": self.lift_off_time,
+            "pivot_reaction_min": self.pivot_reaction_min, "lift_off_contact": self.lift_off_contact,
+            "validity": self.validity,
             "uplifts": self.uplifts, "impacts": self.impacts,
             "energy_balance_error": self.energy_balance_error,
             "theta_overturning": self.hybrid.overturning_angle,
@@ -306,7 +374,8 @@ def model_modes(system: RockingSystem, model: str, modes) -> int:
 
 def simulate(system: RockingSystem, record: Record, model: str = "surrogate", modes: int | None = None,
              scale: float = 1.0, *, series: bool = True, energy: bool = True,
-             rest_velocity: float | None = None, gravity: str | None = None) -> Response:
+             rest_velocity: float | None = None, gravity: str | None = None,
+             overturning: str = overturning_rule.DEFAULT_RULE) -> Response:
     """Seismic response of a rocking system.
 
     Parameters
@@ -323,30 +392,32 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
         :data:`~rockflex.model.hybrid.ZENO_FRACTION` · θ_ov · √(−p²))
     gravity : "none" (the paper's equations) or "p-delta" (with the linear gravity terms,
         :mod:`rockflex.model.gravity`); default: the system's own ``gravity``
+    overturning : "free-motion" (default: past θ_ov, decided in the free motion after the
+        record) or "threshold" (stop at the first |θ| = θ_ov); :mod:`rockflex.model.overturning`
     """
     if not isinstance(record, Record):
         raise InputError("record", "must be a rockflex Record (see rockflex.read_record)")
     k = model_modes(system, model, modes)
+    overturning_rule.check_rule(overturning)
     if gravity is not None:
         system = with_gravity(system, gravity)
     if scale != 1.0:
         record = record.scaled(scale)
     hs = HybridSystem(system, k, rest_velocity=rest_velocity)
-    return run_hybrid(hs, record, model=model, series=series, energy=energy)
+    return run_hybrid(hs, record, model=model, series=series, energy=energy, overturning=overturning)
 
 
 def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", series: bool = True,
-               energy: bool = True, scale: float = 1.0, warn: bool = True) -> Response:
+               energy: bool = True, scale: float = 1.0, warn: bool = True,
+               overturning: str = overturning_rule.DEFAULT_RULE) -> Response:
     """Run the integrator on a prepared :class:`HybridSystem` (sweeps reuse one).
 
     ``scale`` multiplies the record's acceleration (not validated here: sweeps pass
-    checked factors); ``warn=False`` keeps numerical warnings in the result only."""
+    checked factors); ``warn=False`` keeps numerical warnings in the result only;
+    ``overturning`` the rule (:mod:`rockflex.model.overturning`): under "free-motion"
+    zero input is appended after the record until the free motion is decided."""
+    rule = overturning_rule.check_rule(overturning)
     notes = list(hs.notes)
-    if warn:
-        for msg in notes:
-            warnings.warn(msg, NumericalWarning, stacklevel=3)
-    phases = hs.kernel_arrays()
-    contact, inertia = contact_record(hs), inertia_record(hs)
     t = np.ascontiguousarray(record.time, dtype=float)
     a = np.ascontiguousarray(record.acceleration, dtype=float)
     if scale != 1.0:
@@ -354,20 +425,36 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
     if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
         h0 = float(np.median(np.diff(t)))
-    step = step_coefficients(hs, h0, energy)
-    cap = 1024 + t.size // 4              # events; grown (and the run repeated) if too few
-    while True:
-        buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy))
-        out = kernel.run(t, a, phases, contact, inertia, step, buf)
-        if out.status == Status.OK:
-            break
-        cap *= 4
-    n_ev, overturned = out.n_events, out.overturned
-    ev_t, ev_k, ev_p, ev_x = buf.events
+    theta_bound = overturning_rule.bound(hs, rule)
+    lift = contact_model.lift_off_acceleration(hs.system)
+    tail, decided_by = 0.0, None
+    out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift)
+    if rule == "free-motion":
+        out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, series, energy,
+                                                             theta_bound, lift, out, notes)
+    outcome, buf = out
+    n_ev, done, overturned = outcome.n_events, outcome.n_samples, outcome.overturned
+    peaks, counts, x_end = buf.peaks, buf.counts, buf.state
     w_in, w_d, loss, w_gross = (float(buf.work[i])
                                 for i in (WORK_INPUT, WORK_DAMPING, WORK_IMPACT_LOSS, WORK_GROSS))
-    x_end = buf.state
+    reactions = contact_model.reactions(hs.system, float(peaks[PEAK_REACTION]))
+    governing = min(reactions, key=reactions.get)
+    lift_time = float(peaks[PEAK_LIFT_OFF_TIME]) if peaks[PEAK_LIFT_OFF_TIME] >= 0.0 else None
+    if warn:
+        for msg in notes:
+            warnings.warn(msg, NumericalWarning, stacklevel=3)
+        if lift_time is not None:
+            warnings.warn(f"lift-off: the {governing} contact's reaction fell to "
+                          f"{reactions[governing]:.3g} of its weight (first below zero at t = "
+                          f"{lift_time:.4g} s); the model holds the pivot down there", LiftOffWarning,
+                          stacklevel=3)
+    ys, ph = buf.series, buf.series_pivot
+    ev_t, ev_k, ev_p, ev_x = buf.events
     t_ov = float(ev_t[n_ev - 1]) if overturned else None
+    if decided_by is not None:
+        overturned, t_ov = True, float(t[done - 1])
+    elif overturned:
+        decided_by = "threshold" if rule == "threshold" else "bound"
     energy_terms = err = None
     if energy:
         kin, pot = hs.kinetic_energy(x_end), hs.potential_energy(x_end)
@@ -379,12 +466,63 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         err = abs(residual) / scale
         energy_terms["gross_input_work"] = w_gross
         energy_terms["residual"] = residual
-    sers = ((buf.series, buf.series_pivot, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], out.n_samples) if series
-            else None)
-    peaks, counts = buf.peaks, buf.counts
+    sers = (ys, ph, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], done) if series else None
     return Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
                     roof_displacement_max=float(peaks[PEAK_ROOF]), base_shear_max=float(peaks[PEAK_SHEAR]),
                     overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[COUNT_UPLIFTS]),
                     impacts=int(counts[COUNT_IMPACTS]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]),
-                    energy_balance_error=err, energy=energy_terms, warnings=notes, hybrid=hs, record=record,
-                    _series=sers)
+                    energy_balance_error=err,
+                    energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers,
+                    overturning=rule, overturning_bound=theta_bound, overturning_decided_by=decided_by,
+                    tail_duration=tail, lifted_off=lift_time is not None, lift_off_time=lift_time,
+                    pivot_reaction_min=reactions[governing], lift_off_contact=governing)
+
+
+def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, out, notes):
+    """The free-motion rule after a run: append zero input (doubling tails) until the free
+    motion is decided (:func:`rockflex.model.overturning.free_motion`). Returns the last
+    run's outputs, the record and times with the tail, its length [s] and what decided an
+    overturning ("free motion", or None: the bound, or not overturned)."""
+    tail, decided_by = 0.0, None
+    tail_next = overturning_rule.first_tail(hs)
+    for attempt in range(overturning_rule.TAIL_DOUBLINGS + 2):
+        if out[0].overturned:                                # |θ| reached the bound
+            break
+        verdict, sign = overturning_rule.free_motion(hs, out[1].state)
+        if verdict == overturning_rule.SAFE:
+            break
+        if verdict == overturning_rule.OVERTURNS:
+            decided_by = "free motion"
+            break
+        if attempt == overturning_rule.TAIL_DOUBLINGS + 1:
+            decided_by = "free motion" if sign > 0 else None
+            notes.append(f"overturning: the free motion after a {tail:g} s tail of zero input is still "
+                         f"undecided; decided by the sign of its unstable coordinate ({sign:+d})")
+            break
+        tail = tail_next
+        tail_next *= 2.0
+        extra = np.arange(1, int(math.ceil(tail / h0)) + 1) * h0
+        tt = np.concatenate([t, t[-1] + extra])
+        out = _integrate(hs, tt, np.concatenate([a, np.zeros(extra.size)]), h0, series, energy,
+                         theta_bound, lift)
+    if tail > 0.0:
+        record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(extra.size)]),
+                        name=record.name, event=record.event, station=record.station)
+        t = tt
+    return out, record, t, tail, decided_by
+
+
+def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_accel):
+    """One call of the compiled integrator (repeated with more room for events if they
+    overflow): its :class:`~rockflex.engine.records.Outcome` and the
+    :class:`~rockflex.engine.records.Buffers` it filled."""
+    phases = hs.kernel_arrays()
+    contact, inertia = contact_record(hs, theta_bound, lift_accel), inertia_record(hs)
+    step = step_coefficients(hs, h0, energy)
+    cap = 1024 + t.size // 4              # events; grown (and the run repeated) if too few
+    while True:
+        buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy))
+        out = kernel.run(t, a, phases, contact, inertia, step, buf)
+        if out.status == Status.OK:
+            return out, buf
+        cap *= 4

@@ -44,7 +44,7 @@ def guard(gk, rows, c, sgn, y, u):
     th = dot_re(rows[OUT_THETA], y)
     if gk == GUARD_IMPACT:
         return -sgn * th
-    return sgn * th - c.theta_ov
+    return sgn * th - c.theta_bound
 
 
 @njit(cache=True)

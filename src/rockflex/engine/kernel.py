@@ -31,9 +31,11 @@ from .borrow import borrowed_records
 from .energy import add_work, energy_quadrature, form_work
 from .events import EVENTS_FULL, GUARD_IMPACT, GUARD_OVERTURN, GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT, OK
 from .guards import bounce_return, first_crossing, guard, hermite_may_cross
-from .propagation import advance, dot_re, fast_step_outputs, flush_tiny_parts, to_state
+from .propagation import advance, dot_re, dot_re_rate, fast_step_outputs, flush_tiny_parts, to_state
 from .records import (
     COUNT_GENERAL,
+    PEAK_LIFT_OFF_TIME,
+    PEAK_REACTION,
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
@@ -48,8 +50,8 @@ from .resets import come_to_rest, impact, lift_off, overturn, undo_uplift, uplif
 
 __all__ = ["run", "phase_views", "is_nominal", "fast_step", "fast_rest_outputs",
            "fast_rock_outputs", "next_event", "next_uplift", "next_rocking_event", "finish_substep",
-           "handle_event", "update_peaks", "record_sample", "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL",
-           "EVENT_RESERVE", "GO_ON"]
+           "handle_event", "update_peaks", "track_reaction", "record_sample", "NOMINAL_RTOL", "STAMP_ULPS",
+           "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
 
 NOMINAL_RTOL = 1e-12
 """A step is nominal when its length is the nominal one to this relative tolerance..."""
@@ -94,7 +96,8 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                               mode)
     p = mode.phase
     ph = phase_views(phases, step, buf, nk, p)
-    done = record_sample(buf, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph.rows)
+    done = record_sample(buf, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel, time[0],
+                         accel[0])
     th1 = roof1 = vb1 = 0.0                            # θ, roof displacement, base shear at the end
     for j in range(time.size - 1):
         t0, u0, u1 = time[j], accel[j], accel[j + 1]
@@ -131,7 +134,8 @@ def run(time, accel, phases, contact, inertia, step, buffers):
                                               at_event, t_ev, uc, slope, t0 + tc, u0 + slope * tc)
             if status != GO_ON:
                 return Outcome(status, n_ev, done, status == OK)
-        done = record_sample(buf, j, mode.pivot, fast, th1, roof1, vb1, p, ph.rows)
+        done = record_sample(buf, j, mode.pivot, fast, th1, roof1, vb1, p, ph, contact.lift_accel,
+                             time[j + 1], u1)
     to_state(ph.V, y, x)
     return Outcome(OK, n_ev, done, False)
 
@@ -211,10 +215,10 @@ def fast_rock_outputs(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
     th1, thd1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
                                               rows[OUT_THETA], rows[OUT_THETA_DOT], rows[OUT_ROOF],
                                               rows[OUT_SHEAR])
-    theta_ov = c.theta_ov
-    suspect = (-sgn * th1 > 0.0 or sgn * th1 - theta_ov > 0.0
+    bound = c.theta_bound
+    suspect = (-sgn * th1 > 0.0 or sgn * th1 - bound > 0.0
                or hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)
-               or hermite_may_cross(sgn * th_prev - theta_ov, sgn * thd_prev, sgn * th1 - theta_ov,
+               or hermite_may_cross(sgn * th_prev - bound, sgn * thd_prev, sgn * th1 - bound,
                                     sgn * thd1, h))
     return suspect, th1, thd1, roof1, vb1
 
@@ -272,9 +276,9 @@ def next_rocking_event(rows, prop, c, sgn, fresh, lifted, y, ynew, work, m, tau,
                     ynew[i] = work[i]
             else:
                 advance(prop, sgn, y, tb, uc, slope, ynew)
-            if not hermite_may_cross(sgn * dot_re(rows[OUT_THETA], y) - c.theta_ov,
+            if not hermite_may_cross(sgn * dot_re(rows[OUT_THETA], y) - c.theta_bound,
                                      sgn * dot_re(rows[OUT_THETA_DOT], y),
-                                     sgn * dot_re(rows[OUT_THETA], ynew) - c.theta_ov,
+                                     sgn * dot_re(rows[OUT_THETA], ynew) - c.theta_bound,
                                      sgn * dot_re(rows[OUT_THETA_DOT], ynew), tb):
                 return tb, GUARD_IMPACT, True
     t_ev = -1.0
@@ -322,8 +326,11 @@ def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, 
         advance(prop, sgn, ws.y, t_ev, uc, slope, ws.ynew)
     to_state(ph.V, ws.ynew, x)
     mode = Mode(mode.phase, sgn, False, mode.lifted, mode.armed)
-    update_peaks(buf.peaks, sgn * c.theta_ov if g_ev == GUARD_OVERTURN else x[0],
+    update_peaks(buf.peaks, sgn * c.theta_bound if g_ev == GUARD_OVERTURN else x[0],
                  dot_re(rows[OUT_ROOF], ws.ynew), dot_re(rows[OUT_SHEAR], ws.ynew))
+    if mode.phase == ROCK:
+        track_reaction(buf.peaks, sgn * dot_re_rate(rows[OUT_THETA_DOT], prop, sgn, ws.ynew, ue), te,
+                       c.lift_accel)
     if n_ev + EVENT_RESERVE > buf.events.time.size:
         return EVENTS_FULL, n_ev, mode
     W = phases.W
@@ -336,7 +343,9 @@ def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, 
         return OK, overturn(c, buf.events, n_ev, te, sgn, x), mode
     to_rest, n_ev = impact(rows[OUT_THETA_DOT], prop, W[ROCK], c, inertia, buf.events, buf.counts, n_ev, te,
                            ue, sgn, x, ws.y, buf.work)
-    if not to_rest:
+    if not to_rest:                                # rocks on about the other pivot
+        track_reaction(buf.peaks, -sgn * dot_re_rate(rows[OUT_THETA_DOT], prop, -sgn, ws.y, ue), te,
+                       c.lift_accel)
         return GO_ON, n_ev, Mode(ROCK, -sgn, True, False, mode.armed)
     n_ev, mode = come_to_rest(W[ROCK], W[REST], phases.outputs[REST, OUT_MO], c, buf.events, buf.counts,
                               n_ev, te, ue, x, ws.y, mode)
@@ -355,18 +364,33 @@ def update_peaks(peaks, th, roof, vb):
 
 
 @njit(cache=True, forceinline=True)
-def record_sample(buf, j, sgn, fast, th1, roof1, vb1, p, rows):
-    """Sample j+1 reached in phase p: the peaks (from the fast step's outputs ``th1, roof1,
-    vb1`` when it came by the fast path, else from y), a periodic flush of subnormal
-    parts, the stored series. Sample 0 (j = −1) is stored only. Returns the number of
-    samples done, j + 2."""
+def track_reaction(peaks, s_thdd, t, lift_accel):
+    """peaks[PEAK_REACTION] ← min(·, s·θ̈); peaks[PEAK_LIFT_OFF_TIME] ← t the first time
+    s·θ̈ falls below ``lift_accel`` (a contact's reaction turns negative, model.contact)."""
+    if s_thdd < peaks[PEAK_REACTION]:
+        peaks[PEAK_REACTION] = s_thdd
+    if s_thdd < lift_accel and peaks[PEAK_LIFT_OFF_TIME] < 0.0:
+        peaks[PEAK_LIFT_OFF_TIME] = t
+
+
+@njit(cache=True, forceinline=True)
+def record_sample(buf, j, sgn, fast, th1, roof1, vb1, p, ph, lift_accel, t1, u1):
+    """Sample j+1 (time t1, ground acceleration u1) reached in phase p: the peaks (from
+    the fast step's outputs ``th1, roof1, vb1`` when it came by the fast path, else from
+    y) and, rocking, the contact reaction's s·θ̈; a periodic flush of subnormal parts,
+    the stored series. Sample 0 (j = −1) is stored only. Returns the number of samples
+    done, j + 2."""
     y = buf.workspace.y
+    rows = ph.rows
     if j >= 0:
         if not fast:
             th1 = dot_re(rows[OUT_THETA], y) if p == ROCK else 0.0
             roof1 = dot_re(rows[OUT_ROOF], y)
             vb1 = dot_re(rows[OUT_SHEAR], y)
         update_peaks(buf.peaks, th1, roof1, vb1)
+        if p == ROCK:
+            track_reaction(buf.peaks, sgn * dot_re_rate(rows[OUT_THETA_DOT], ph.prop, sgn, y, u1), t1,
+                           lift_accel)
         if j & (FLUSH_INTERVAL - 1) == FLUSH_INTERVAL - 1:
             flush_tiny_parts(y)
     if buf.store:

@@ -30,8 +30,10 @@ __all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffe
            "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS",
            "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
 
-# Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants
-PEAK_THETA, PEAK_ROOF, PEAK_SHEAR = 0, 1, 2
+# Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants;
+# the least s·θ̈ [rad/s²] over the rocking samples and events (0: at rest the contacts carry the
+# weight) and the first time [s] it fell below Contact.lift_accel (a contact lifted off), or −1
+PEAK_THETA, PEAK_ROOF, PEAK_SHEAR, PEAK_REACTION, PEAK_LIFT_OFF_TIME = 0, 1, 2, 3, 4
 # Buffers.counts: uplifts, impacts, and (sub)steps that took the general path
 COUNT_UPLIFTS, COUNT_IMPACTS, COUNT_GENERAL = 0, 1, 2
 # Buffers.work [J]: ∫ input power dt, ∫ damping power dt, ∫ |input power| dt (the scale of the
@@ -44,7 +46,9 @@ class Contact(NamedTuple):
 
     mo_ground: float         # the ü_g term of M_o [N·m per m/s²]
     m_r: float               # resisting moment M_r [N·m] (uplift at |M_o| > M_r)
-    theta_ov: float          # overturning angle θ_ov [rad]
+    theta_bound: float       # |θ| [rad] at which the overturn guard stops the run (θ_ov under
+    #                          the threshold rule, beyond it under the free-motion rule)
+    lift_accel: float        # the s·θ̈ [rad/s²] below which a contact lifts off (model.contact)
     modes: int               # k retained modes: x = [θ, q_1…q_k, θ̇, q̇_1…q̇_k]
     impact: int              # the ImpactRule (VVEL or RESTITUTION)
     restitution: float       # r of the podium's impact (Eq 21)
@@ -109,7 +113,7 @@ class Buffers(NamedTuple):
     series_pivot: np.ndarray # (samples,) s (0 at rest)
     events: Events
     state: np.ndarray        # (n,) the real state x: at the last event, and at the end
-    peaks: np.ndarray        # (3,) PEAK_*
+    peaks: np.ndarray        # (5,) PEAK_*
     counts: np.ndarray       # (3,) int64, COUNT_*
     work: np.ndarray         # (4,) WORK_* [J]
     workspace: Workspace
@@ -178,10 +182,13 @@ class Outcome(NamedTuple):
     overturned: bool
 
 
-def contact_record(hs: HybridSystem) -> Contact:
-    """The :class:`Contact` record of a :class:`~rockflex.model.hybrid.HybridSystem`."""
-    return Contact(float(hs.mo_ground), hs.resisting_moment, hs.overturning_angle, hs.modes, int(hs.impact),
-                   hs.restitution, float(hs.rest_velocity), hs.rest_amplitude)
+def contact_record(hs: HybridSystem, theta_bound: float | None = None,
+                   lift_accel: float = -np.inf) -> Contact:
+    """The :class:`Contact` record of a :class:`~rockflex.model.hybrid.HybridSystem`; the
+    overturn guard at ``theta_bound`` (default θ_ov), lift-off below ``lift_accel``."""
+    bound = hs.overturning_angle if theta_bound is None else float(theta_bound)
+    return Contact(float(hs.mo_ground), hs.resisting_moment, bound, float(lift_accel), hs.modes,
+                   int(hs.impact), hs.restitution, float(hs.rest_velocity), hs.rest_amplitude)
 
 
 def inertia_record(hs: HybridSystem) -> Inertia:
@@ -196,4 +203,4 @@ def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: b
     workspace = Workspace(*(np.zeros(m, complex) for _ in range(4)), np.zeros(2 * m))
     kept = samples if store else 1
     return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
-                   np.zeros(3), np.zeros(3, np.int64), np.zeros(4), workspace)
+                   np.array([0.0, 0.0, 0.0, 0.0, -1.0]), np.zeros(3, np.int64), np.zeros(4), workspace)

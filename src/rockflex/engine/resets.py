@@ -70,7 +70,7 @@ def undo_uplift(V_rock, W_rest, counts, n_ev, x, y, mode):
 @njit(cache=True)
 def overturn(c, events, n_ev, t, sgn, x):
     """Overturning at time t: θ = s θ_ov, recorded. Returns the number of events."""
-    x[0] = sgn * c.theta_ov
+    x[0] = sgn * c.theta_bound
     return record_event(events, n_ev, t, EV_OVERTURN, sgn, x)
 
 

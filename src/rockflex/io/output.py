@@ -65,7 +65,8 @@ def series_columns(resp: "Response") -> dict[str, np.ndarray]:
     """The time series of a response as named columns (SI units)."""
     cols = {"time": resp.time, "ground_acceleration": resp.ground_acceleration, "pivot": resp.pivot,
             "theta": resp.theta, "theta_dot": resp.theta_dot, "roof_displacement": resp.roof_displacement,
-            "base_shear": resp.base_shear, "overturning_moment": resp.overturning_moment}
+            "base_shear": resp.base_shear, "overturning_moment": resp.overturning_moment,
+            "pivot_reaction": resp.pivot_reaction}
     for n in range(resp.modes):
         cols[f"D{n + 1}"] = resp.D[:, n]
         cols[f"q{n + 1}"] = resp.q[:, n]
@@ -74,6 +75,17 @@ def series_columns(resp: "Response") -> dict[str, np.ndarray]:
     for i in range(u.shape[1]):
         cols[f"u{i + 1}"] = u[:, i]
     return cols
+
+
+FOOTER_KEYS = ("overturning", "overturned", "overturning_decided_by", "tail_duration", "lifted_off",
+               "lift_off_time", "pivot_reaction_min")
+"""Summary keys a CSV series carries in its last line (``# key=value ...``, a comment to CSV readers)."""
+
+
+def series_footer(resp: "Response") -> str:
+    """The CSV's last line: the rule that decided overturning and the run's flags."""
+    doc = resp.summary()
+    return "# " + " ".join(f"{k}={_attr(doc[k])}" for k in FOOTER_KEYS if k in doc)
 
 
 def write_series(resp: "Response", path) -> Path:
@@ -85,7 +97,7 @@ def write_series(resp: "Response", path) -> Path:
         if suffix == ".csv":
             header = ",".join(cols)
             np.savetxt(tmp, np.column_stack(list(cols.values())), delimiter=",", header=header,
-                       comments="", fmt="%.10e")
+                       comments="", fmt="%.10e", footer=series_footer(resp))
         elif suffix == ".npz":
             with open(tmp, "wb") as fh:
                 np.savez_compressed(fh, **cols)

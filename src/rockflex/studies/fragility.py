@@ -37,6 +37,9 @@ FRAGILITY_ATTRS = dict(VARIABLE_ATTRS, **{
     "median_sa": ("lognormal fragility median, Sa(T_1)", "g"),
     "beta_sa": ("lognormal dispersion β, Sa(T_1)", "1"),
     "n_censored": ("records that did not overturn up to max_scale", "1"),
+    "lifted_off": ("a contact lifted off in the run at collapse_scale (flagged, not excluded from the fits)",
+                   "1"),
+    "n_lifted_off": ("records whose run at collapse_scale lifted off (counted in the fits)", "1"),
 })
 """(long name, units) of every variable and coordinate of the fragility datasets."""
 
@@ -46,7 +49,7 @@ _FITS = (("pga_collapse", "pga"), ("sa_collapse", "sa"))
 def fragility(system, records, *, model: str = "surrogate", modes: int | None = None, method: str = "mle",
               out=None, workers=None, scheduler=None, client=None, executor=None, progress=False,
               ladder: float = LADDER, rtol: float = RTOL, start: float | None = None,
-              max_scale: float | None = None):
+              max_scale: float | None = None, overturning: str = "free-motion"):
     """Overturning fragility of one system over a record set.
 
     Parameters
@@ -54,7 +57,7 @@ def fragility(system, records, *, model: str = "surrogate", modes: int | None = 
     system : :class:`~rockflex.model.rocking.RockingSystem`, a system dictionary or a preset name
     records : list of :class:`~rockflex.io.records.Record`, a suite name ("far-field"), or
         a ``records`` table of a sweep specification
-    model, modes : as :func:`rockflex.simulate`; method : "mle" or "moments"
+    model, modes, overturning : as :func:`rockflex.simulate`; method : "mle" or "moments"
     out, workers, scheduler, client, executor, progress : as
         :func:`~rockflex.studies.spectra.run_sweep`
     ladder, rtol, start, max_scale : as :func:`~rockflex.studies.collapse.collapse_scale`
@@ -70,6 +73,7 @@ def fragility(system, records, *, model: str = "surrogate", modes: int | None = 
     if max_scale is not None:
         opts["max_scale"] = max_scale
     kind = {"kind": model} if model == "full" else {"kind": model, "modes": modes or 1}
+    kind["overturning"] = overturning
     spec = spec_from_dict({"system": _system_dict(system), "records": records, "model": kind,
                            "fragility": opts})
     return fragility_sweep(spec, out=out, workers=workers, scheduler=scheduler, client=client,
@@ -140,8 +144,10 @@ def fragility_dataset(spec: SweepSpec, plan: Plan, flat: dict):
     for k, v in fits.items():
         ds[k] = (sys_dims, v)
     ds["n_censored"] = (sys_dims, ncens)
+    ds["n_lifted_off"] = ds["lifted_off"].sum("record").astype(np.int32)
     set_attrs(ds, FRAGILITY_ATTRS)
     ds.attrs = {"title": "rockflex overturning fragility", "sweep_id": plan.sweep_id, "model": spec.model,
+                "overturning": spec.overturning,
                 "modes": "all" if spec.modes is None else spec.modes, "method": method,
                 "rockflex_version": __version__, "spec": json.dumps(spec.document, default=str),
                 "conventions": "scale factors multiply the records as given (times records.scale); IMs in g"}
