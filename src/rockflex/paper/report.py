@@ -20,6 +20,7 @@ SECTIONS = (
     ("§3 — influence of uplift on higher modes (Figs 3, 4)", "section3"),
     ("§4 — influence of higher modes on the total response (Figs 5–8, Yim–Chopra)", "section4"),
     ("§5 — 2DOF surrogate accuracy (Figs 9, 10) and beyond the paper: the FEMA P695 suites", "section5"),
+    ("Beyond the paper — the accuracy–cost frontier of the reduced models", "section6"),
 )
 
 
@@ -92,7 +93,7 @@ def run_paper(out_dir, *, quick: bool = False, el_centro=None, northridge=None, 
             progress.update(task, description=f"paper: {name}")
             t0 = time.perf_counter()
             mod = _load_section(name)
-            kwargs = {"suite": suite, "workers": workers} if name == "section5" else {}
+            kwargs = {"suite": suite, "workers": workers} if name in ("section5", "section6") else {}
             res = mod.run(work, quick=quick, records=records, progress=tick, **kwargs)
             res["seconds"] = time.perf_counter() - t0
             res["title"] = title

@@ -72,7 +72,8 @@ def random_buildings(n: int, seed: int = SEED) -> dict[str, np.ndarray]:
             "period": rng.uniform(0.4, 2.0, n)}
 
 
-def _systems(params: dict[str, np.ndarray]):
+def random_systems(params: dict[str, np.ndarray]) -> dict:
+    """The random buildings on both bases: {base: [system, …]} (the same order as ``params``)."""
     from ..io.systems import system_from_dict
     out = {b: [] for b in BASES}
     for N, ar, T in zip(params["stories"], params["aspect_ratio"], params["period"]):
@@ -96,7 +97,7 @@ class _Buildings:
     @functools.cached_property
     def hybrid(self) -> dict:
         from ..model.hybrid import HybridSystem
-        systems = _systems(self.params)
+        systems = random_systems(self.params)
         return {b: [(HybridSystem(s, s.building.stories), HybridSystem(s, 1)) for s in systems[b]]
                 for b in BASES}
 
@@ -239,7 +240,7 @@ def ratio_metrics(res: dict, irecs, theta_ov: dict) -> dict:
 
 def overturning_angles(params: dict[str, np.ndarray]) -> dict:
     """θ_ov [rad] of every random building, per base: {base: (building,)}."""
-    systems = _systems(params)
+    systems = random_systems(params)
     return {b: np.array([s.overturning_angle for s in systems[b]]) for b in BASES}
 
 
@@ -290,7 +291,7 @@ def gamma_study(params: dict[str, np.ndarray]) -> dict:
     """:func:`podium_gamma` over the random podium buildings (range, median) and of the
     §4 preset (``section4-podium``)."""
     from ..io.systems import preset, system_from_dict
-    rows = [podium_gamma(s) for s in _systems(params)["podium"]]
+    rows = [podium_gamma(s) for s in random_systems(params)["podium"]]
 
     def spread(key):
         v = np.array([r[key] for r in rows])
