@@ -34,9 +34,6 @@ def test_counts_the_rocking_cases_right_and_picks_the_cheapest():
     th[0][:5] = 1.2                               # k = 1: θ off in half the cases
     u[1][:2] = 0.85                               # k = 2: u off in 2 of 10 → 80 % right
     u[2][:1] = 1.11                               # k = 3: 1 of 10 → 90 % right: the cheapest
-    for im, (model, _) in enumerate(s6.MODELS[:-1]):
-        if model == "surrogate-uplifted":         # the matched ones all wrong here
-            th[im][:] = 1.5
     res = _res(th, u)
     theta_ov = {b: np.full(nb, 0.1) for b in s5.BASES}        # floor 1e-4 < θ_full = 1e-3
     fr = s6.frontier(res, theta_ov)
@@ -68,11 +65,14 @@ def test_runs_that_do_not_rock_or_that_overturn_are_not_cases():
 
 def test_nothing_right_means_the_full_model():
     rows = [{"model": "surrogate", "modes": 1, "label": "k = 1", "cases": 5, "right": 0.5},
-            {"model": "surrogate-uplifted", "modes": 1, "label": "uplifted k = 1", "cases": 5, "right": 0.8},
+            {"model": "surrogate", "modes": 2, "label": "k = 2", "cases": 5, "right": 0.8},
             {"model": "full", "modes": None, "label": "full", "cases": 5, "right": 1.0}]
     assert s6.cheapest_right(rows) == "full"
     rows[1]["right"] = 0.95
-    assert s6.cheapest_right(rows) == "uplifted k = 1"
+    assert s6.cheapest_right(rows) == "k = 2"
+    rows[0]["cases"] = 0                          # no case at all is no pass
+    rows[0]["right"] = float("nan")
+    assert s6.cheapest_right(rows) == "k = 2"
 
 
 def test_one_record_end_to_end_equals_simulate(tmp_path):

@@ -79,7 +79,7 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
              scale: float = typer.Option(1.0, "--scale", help="factor on the record"),
              units: str = typer.Option("g", "--units", help="record units: g or m/s2"),
              dt: Optional[float] = typer.Option(None, "--dt", help="time step of a one-column record [s]"),
-             model: str = typer.Option("surrogate", "--model", help="full, surrogate or surrogate-uplifted"),
+             model: str = typer.Option("surrogate", "--model", help="full or surrogate"),
              modes_: Optional[int] = typer.Option(None, "--modes",
                                                   help="modes kept by the surrogate (default 1)"),
              json_: bool = typer.Option(False, "--json", help="print JSON"),

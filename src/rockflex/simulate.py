@@ -1,9 +1,7 @@
 """Time-history response of a rocking system to a ground motion.
 
 :func:`simulate` builds the :class:`~rockflex.hybrid.HybridSystem` of the requested
-model (full: all N modes; surrogate: ``modes`` modes, default 1 — the paper's 2DOF;
-surrogate-uplifted: the same modes with the rocking phase matched to the full model's
-uplifted frequencies, :mod:`rockflex.model.reduction`),
+model (full: all N modes; surrogate: ``modes`` modes, default 1 — the paper's 2DOF),
 runs the one compiled integrator of :mod:`rockflex.integrator` and wraps what it
 returns in a :class:`Response`.
 """
@@ -20,10 +18,9 @@ from .engine import kernel as integrator
 from .errors import InputError
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
-from .model.reduction import matched_coupling
 from .model.rocking import RockingSystem
 
-MODELS = ("full", "surrogate", "surrogate-uplifted")
+MODELS = ("full", "surrogate")
 
 
 class NumericalWarning(UserWarning):
@@ -186,9 +183,9 @@ class Response:
 
 def model_modes(system: RockingSystem, model: str, modes) -> int:
     """The number of modal coordinates kept: all N for ``model="full"``, ``modes`` (default 1)
-    for the surrogates; the one check of ``model``/``modes`` (InputError naming the field)."""
+    for ``"surrogate"``; the one check of ``model``/``modes`` (InputError naming the field)."""
     if model not in MODELS:
-        raise InputError("model", f"unknown model {model!r} ({', '.join(MODELS)})")
+        raise InputError("model", f"unknown model {model!r} (full or surrogate)")
     n = system.building.stories
     if model == "full":
         if modes is not None and system.check_modes(modes) != n:
@@ -206,10 +203,8 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     ----------
     system : :class:`~rockflex.rocking.Foundation` or :class:`~rockflex.rocking.Podium`
     record : ground motion (time [s], acceleration [m/s²]), linear between samples
-    model : "full" (all N modes, Eq 3 / Eq 20), "surrogate" (``modes`` modes, Eq 12 /
-        Eq 23; default 1, the paper's 2DOF) or "surrogate-uplifted" (the same modes, the
-        rocking phase's inertia and coupling matched to the full model's k + 1 lowest
-        rocking-phase eigenvalues, Eq 28 / Eq 30: :func:`~rockflex.model.reduction.matched_coupling`)
+    model : "full" (all N modes, Eq 3 / Eq 20) or "surrogate" (``modes`` modes, Eq 12 /
+        Eq 23; default 1, the paper's 2DOF)
     modes : retained modes k (1 ≤ k ≤ N)
     scale : factor on the record (≥ 0)
     series : keep the time series (peaks are always kept)
@@ -222,8 +217,7 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     k = model_modes(system, model, modes)
     if scale != 1.0:
         record = record.scaled(scale)
-    coupling = matched_coupling(system, k) if model == "surrogate-uplifted" else None
-    hs = HybridSystem(system, k, rest_velocity=rest_velocity, coupling=coupling)
+    hs = HybridSystem(system, k, rest_velocity=rest_velocity)
     return run_hybrid(hs, record, model=model, series=series, energy=energy)
 
 

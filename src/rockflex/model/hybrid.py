@@ -29,7 +29,6 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
-from .reduction import Coupling
 from .rocking import Podium, RockingSystem
 
 REST, ROCK = 0, 1
@@ -86,9 +85,6 @@ class HybridSystem:
     """How the phases are advanced: "auto" (in their eigenbasis, by matrix exponentials
     when that basis is ill-conditioned: condition number above CONDITION_LIMIT),
     "eigen" (always the eigenbasis) or "expm" (always matrix exponentials)."""
-    coupling: Coupling | None = None
-    """The rocking phase's inertia and mode coupling (:mod:`~rockflex.model.reduction`;
-    default the true ones, Eq 12 / Eq 23); the rest phase and M_o are not changed."""
     M: np.ndarray = field(init=False)
     C: np.ndarray = field(init=False)
     K: np.ndarray = field(init=False)
@@ -99,10 +95,6 @@ class HybridSystem:
         k = self.modes = sysm.check_modes(self.modes)
         md = sysm.building.modes
         self.M, self.C, self.K, self.e = sysm.generalized_matrices(k)
-        if self.coupling is not None:
-            if self.coupling.modes != k:
-                raise InputError("modes", f"the coupling is of {self.coupling.modes} modes, not {k}")
-            self.M, self.C, self.K, self.e = self.coupling.generalized_matrices(sysm)
         n = 2 * (k + 1)
         Minv = np.linalg.inv(self.M)
         A = np.zeros((2, n, n))

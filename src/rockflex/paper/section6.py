@@ -1,10 +1,8 @@
 """Beyond the paper — the accuracy–cost frontier of the reduced models.
 
 The random buildings of §5 (same seed, bases and scales) under the FEMA P695 suites, run
-with the full model and with every reduced model of :data:`MODELS`: k = 1 … :data:`K_MAX`
-fixed-base modes (``model="surrogate"``; k = 1 is the paper's 2DOF) and the same modes
-with the rocking phase matched to the full model's uplifted frequencies
-(``model="surrogate-uplifted"``, :mod:`rockflex.model.reduction`).
+with the full model and with k = 1 … :data:`K_MAX` fixed-base modes
+(``model="surrogate"``; k = 1 is the paper's 2DOF).
 
 A *rocking case* is a (building, record) run whose full model rocks (``θ_max,full >
 THETA_FLOOR · θ_ov``, the floor of §5) and does not overturn. A reduced model is *right*
@@ -13,8 +11,8 @@ the full model's (§5's WITHIN). For each model and base: the fraction right, th
 within ±10 % for θ_max and u_max alone, their median ratios, and the speed, analyses per
 second, timed side by side (every model of a building runs the same record in turn, in one
 process). The *cheapest right model* of a base is the model with the fewest coordinates
-that is right in at least :data:`RIGHT_FRACTION` of the rocking cases (ties: the plain
-modes first); the measured speeds show that fewer coordinates is faster.
+that is right in at least :data:`RIGHT_FRACTION` of the rocking cases; the measured speeds
+show what fewer coordinates buy.
 """
 from __future__ import annotations
 
@@ -36,19 +34,14 @@ and every building here has at least 5 stories (k = N is the full model)."""
 RIGHT_FRACTION = 0.9
 """A model is "right for 90 % of cases" on a base when at least this fraction of the
 rocking cases is right (a bar, chosen by the question asked)."""
-K_MATCHED = 2
-"""Largest k of the matched surrogate measured (it is a two- or three-coordinate design)."""
-MODELS = tuple(("surrogate", k) for k in range(1, K_MAX + 1)) + tuple(
-    ("surrogate-uplifted", k) for k in range(1, K_MATCHED + 1)) + (("full", None),)
+MODELS = tuple(("surrogate", k) for k in range(1, K_MAX + 1)) + (("full", None),)
 """(model, k) of every model measured, the full model last."""
 QUICK_BUILDINGS = 10
 """Buildings of ``--quick`` (the first of §5's random buildings; the full run: all 100)."""
 
 
 def model_label(model: str, k: int | None) -> str:
-    if model == "full":
-        return "full"
-    return f"{'uplifted ' if model == 'surrogate-uplifted' else ''}k = {k}"
+    return "full" if model == "full" else f"k = {k}"
 
 
 class _Buildings:
@@ -60,18 +53,8 @@ class _Buildings:
     @functools.cached_property
     def hybrid(self) -> dict:
         from ..model.hybrid import HybridSystem
-        from ..model.reduction import matched_coupling
-        out = {}
-        for base, systems in s5.random_systems(self.params).items():
-            out[base] = []
-            for s in systems:
-                row = []
-                for model, k in MODELS:
-                    kk = s.building.stories if k is None else k
-                    coupling = matched_coupling(s, kk) if model == "surrogate-uplifted" else None
-                    row.append(HybridSystem(s, kk, coupling=coupling))
-                out[base].append(row)
-        return out
+        return {base: [[HybridSystem(s, s.building.stories if k is None else k) for _, k in MODELS]
+                       for s in systems] for base, systems in s5.random_systems(self.params).items()}
 
 
 def _run_record(buildings: _Buildings, args):
@@ -157,11 +140,9 @@ def _fraction(mask) -> float:
 
 def cheapest_right(rows: list[dict]) -> str:
     """Label of the model with the fewest coordinates right in ≥ RIGHT_FRACTION of the
-    rocking cases (the plain modes before the matched ones at equal k; "full" if none)."""
+    rocking cases ("full" if none is)."""
     passing = [r for r in rows if r["model"] != "full" and r["cases"] and r["right"] >= RIGHT_FRACTION]
-    if not passing:
-        return "full"
-    return min(passing, key=lambda r: (r["modes"], r["model"] != "surrogate"))["label"]
+    return min(passing, key=lambda r: r["modes"])["label"] if passing else "full"
 
 
 def run(out_dir: Path, *, quick: bool, records: dict, progress=None, suite: list[Record] | None = None,
@@ -195,12 +176,10 @@ def run(out_dir: Path, *, quick: bool, records: dict, progress=None, suite: list
 def _text(fr: dict) -> str:
     parts = ["A rocking case is a run whose full model rocks (θ_max,full > "
              f"{s5.THETA_FLOOR:g} θ_ov) and stays up; a reduced model is right on it when it stays up too "
-             f"and its θ_max and u_max are both within ±{s5.WITHIN:.0%} of the full model's. 'uplifted k' "
-             "keeps k "
-             "fixed-base modes and matches its rocking phase to the full model's k + 1 lowest rocking-phase "
-             "eigenvalues (the rocking mode and the uplifted ω*_1 … ω*_k of Eq 28 / Eq 30) by correcting the "
-             "rocking inertia and the modes' coupling (`model=\"surrogate-uplifted\"`). Speeds are analyses "
-             "per second of one process, every model timed on the same runs in turn."]
+             f"and its θ_max and u_max are both within ±{s5.WITHIN:.0%} of the full model's. Speeds are "
+             "analyses per second of one process, every model timed on the same runs in turn after a warm-up "
+             "that compiles the engine and caches each model's step; 'speed / full' is the median over the "
+             "records of the full model's time over the model's (robust to a varying machine load)."]
     for base in s5.BASES:
         d = fr[base]
         best = d["cheapest_right"]

@@ -7,8 +7,7 @@ from pathlib import Path
 
 __all__ = ["plot_frontier"]
 
-_STYLES = {"surrogate": ("C0", "o", "k fixed-base modes"),
-           "surrogate-uplifted": ("C1", "s", "k modes, rocking phase matched to Eq 28/30")}
+_STYLES = {"surrogate": ("C0", "o", "k fixed-base modes (k = 1: the paper's 2DOF)")}
 
 
 def plot_frontier(frontier: dict, path: Path, *, right_fraction: float, title: str) -> Path:
