@@ -28,9 +28,10 @@ from ..studies.executors import get_executor
 from . import section5 as s5
 
 K_MAX = 5
-"""Largest k of the plain and matched surrogates. Beyond it nothing is left to gain: in the
-full run k = 5 is right in ≥ 95 % of the rocking cases on both bases (docs/surrogate-accuracy.md),
-and every building here has at least 5 stories (k = N is the full model)."""
+"""Largest k measured. Beyond it little is left to gain: over 20 buildings × the 100 FEMA
+P695 components k = 5 is right in 100 % (foundation) and 98 % (podium) of the rocking
+cases (docs/surrogate-accuracy.md), and every building here has at least 5 stories
+(k = N is the full model)."""
 RIGHT_FRACTION = 0.9
 """A model is "right for 90 % of cases" on a base when at least this fraction of the
 rocking cases is right (a bar, chosen by the question asked)."""

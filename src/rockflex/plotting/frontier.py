@@ -33,7 +33,8 @@ def plot_frontier(frontier: dict, path: Path, *, right_fraction: float, title: s
             sel = [r for r in rows if r["model"] == model]
             x = [r["analyses_per_second"] for r in sel]
             ax.plot(x, [100 * r["right"] for r in sel], color=color, marker=marker, label=label)
-            ax.plot(x, [100 * r["theta_within_10pct"] for r in sel], color=color, ls=":", lw=0.8)
+            ax.plot(x, [100 * r["theta_within_10pct"] for r in sel], color=color, ls=":", lw=0.8,
+                    label="θ_max alone within ±10 %")
             for r in sel:
                 ax.annotate(str(r["modes"]), (r["analyses_per_second"], 100 * r["right"]), fontsize=7,
                             xytext=(3, -9), textcoords="offset points", color=color)
@@ -46,11 +47,11 @@ def plot_frontier(frontier: dict, path: Path, *, right_fraction: float, title: s
         ax.set_xscale("log")
         ax.set_ylim(0, 102)
         ax.set_xlabel("analyses per second (one process)")
-        ax.set_ylabel("rocking cases right [%] (θ and u within ±10 %; dotted: θ alone)")
+        ax.set_ylabel("rocking cases right [%]: θ_max and u_max within ±10 %")
         ax.set_title(f"{base}: {frontier[base]['rocking_cases']} rocking cases", fontsize=10)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7, loc="lower left")
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title, fontsize=10)
     fig.savefig(path, dpi=150)
     fig.savefig(path.with_suffix(".pdf"))
     plt.close(fig)
