@@ -90,3 +90,20 @@ def test_results_carry_the_ratio_metric_and_the_governing_gamma(paper_out):
     md = (paper_out / "report.md").read_text()
     assert "the peak ratio 2DOF / full model per (building, record) run" in md
     assert "governing γ" in md
+
+
+def test_the_frontier_section(paper_out):
+    """The accuracy–cost frontier: every model measured on both bases, the full model right
+    on all its own cases, the cheapest right model one of them, its figure and table."""
+    from rockflex.paper import section6 as s6
+    res = json.loads((paper_out / "results.json").read_text())["sections"]["section6"]["results"]
+    labels = [s6.model_label(m, k) for m, k in s6.MODELS]
+    for base in ("foundation", "podium"):
+        fr = res["frontier"][base]
+        assert [r["label"] for r in fr["models"]] == labels
+        assert fr["models"][-1]["right"] == 1.0 and fr["rocking_cases"] > 0
+        assert fr["cheapest_right"] in labels
+        for r in fr["models"]:
+            assert 0.0 <= r["right"] <= min(r["theta_within_10pct"], r["u_within_10pct"])
+    assert (paper_out / "frontier.png").stat().st_size > 20_000
+    assert "accuracy–cost frontier" in (paper_out / "report.md").read_text()
