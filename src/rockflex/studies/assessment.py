@@ -39,8 +39,9 @@ __all__ = [
 ]
 
 SPEC_KEYS = ("title", "system", "hazard", "records", "criteria", "risk_category", "model", "modes",
-             "record_limit_factor")
-"""The keys of an assessment spec (``records``, ``criteria`` and the rest optional)."""
+             "record_limit_factor", "collapse", "risk")
+"""The keys of an assessment spec (``records``, ``criteria`` and the rest optional; with a
+``collapse`` study and neither ``records`` nor ``criteria``, ``hazard`` too)."""
 
 QUANTITIES = {
     # quantity: (key of a record's demand, label, unit)
@@ -96,6 +97,10 @@ class AssessmentSpec:
     record_limit_factor : float (:data:`RECORD_LIMIT_FACTOR`)
     document : dict — the spec as read (JSON-friendly), for the output
     base_dir : Path — the folder relative paths were taken from
+    collapse : :class:`~rockflex.studies.collapse_margin.CollapseSpec` or None
+    risk : :class:`~rockflex.studies.risk.HazardCurve` or None (needs ``collapse``)
+
+    ``target`` and ``suite`` are None for a spec that holds a collapse study alone.
     """
 
     title: str
@@ -111,6 +116,8 @@ class AssessmentSpec:
     record_limit_factor: float
     document: dict
     base_dir: Path
+    collapse: object = None
+    risk: object = None
 
 
 def load_assessment(path) -> AssessmentSpec:
@@ -202,7 +209,8 @@ def assessment_from_dict(data, base_dir=".") -> AssessmentSpec:
         if key not in SPEC_KEYS:
             raise InputError(str(key), f"unknown key (allowed: {', '.join(SPEC_KEYS)})")
     base_dir = Path(base_dir)
-    for key in ("system", "hazard"):
+    collapse_only = "collapse" in data and "records" not in data and "criteria" not in data
+    for key in ("system",) if collapse_only else ("system", "hazard"):
         if key not in data:
             raise InputError(key, "missing")
     title = data.get("title", "")
@@ -221,14 +229,32 @@ def assessment_from_dict(data, base_dir=".") -> AssessmentSpec:
     factor = validate.number("record_limit_factor", data.get("record_limit_factor", RECORD_LIMIT_FACTOR))
     if factor < 1:
         raise InputError("record_limit_factor", f"must be at least 1, got {factor:g}")
-    target = target_spectrum(data["hazard"], field="hazard", base_dir=base_dir)
-    records_spec = data.get("records", {})
     T1 = float(system.building.modes.periods[0])
-    suite = scale_suite(target, records_spec, T1, field="records", base_dir=base_dir)
+    target = suite = None
+    if not collapse_only:
+        target = target_spectrum(data["hazard"], field="hazard", base_dir=base_dir)
+        suite = scale_suite(target, data.get("records", {}), T1, field="records", base_dir=base_dir)
+    collapse, curve = _collapse_and_risk(data, T1, base_dir)
     document = {k: copy.deepcopy(v) for k, v in data.items() if k != "system"}
     document["system"] = data["system"] if isinstance(data["system"], str) else "inline"
     return AssessmentSpec(title, system, system_doc, T1, target, suite, criteria, risk, model, modes,
-                          factor, document, base_dir)
+                          factor, document, base_dir, collapse, curve)
+
+
+def _collapse_and_risk(data: Mapping, T1: float, base_dir: Path):
+    """The ``collapse`` study (:func:`~rockflex.studies.collapse_margin.collapse_spec`) and
+    the ``risk`` hazard curve (:func:`~rockflex.studies.risk.risk_spec`), or None."""
+    from .collapse_margin import collapse_spec
+    from .risk import risk_spec
+
+    collapse = collapse_spec(data["collapse"], T1, base_dir=base_dir) if "collapse" in data else None
+    curve = None
+    if "risk" in data:
+        curve = risk_spec(data["risk"], base_dir=base_dir)
+        if collapse is None:
+            raise InputError("risk", "needs a collapse study (a 'collapse' table): its fragility is "
+                                     "integrated over the hazard curve")
+    return collapse, curve
 
 
 # ----------------------------------------------------------------------------- one record
@@ -443,9 +469,33 @@ class Assessment:
     acceptable: bool
     run: dict
     notes: tuple = field(default=())
+    collapse: dict | None = None
+    risk: dict | None = None
 
     def as_dict(self) -> dict:
-        """The ``assessment.json`` document (DESIGN.md §3 keys, and more)."""
+        """The ``assessment.json`` document (DESIGN.md §3 keys, and more): with a collapse
+        study ``collapse``, with a hazard curve ``risk``."""
+        doc = self._suite_dict() if self.spec.suite is not None else self._system_dict()
+        if self.collapse is not None:
+            doc["collapse"] = self.collapse
+        if self.risk is not None:
+            doc["risk"] = self.risk
+        return doc
+
+    def _system_dict(self) -> dict:
+        """The document of a spec that holds a collapse study alone."""
+        sp, system = self.spec, self.spec.system
+        b = system.building
+        return {"rockflex_version": __version__, "title": sp.title,
+                "system": {"file": sp.document["system"], "base": system.kind, "building": b.kind,
+                           "stories": b.stories, "T1": sp.T1, "periods": b.modes.periods.tolist(),
+                           "roof_height": float(b.heights[-1]), "weight": float(b.total_mass) * G,
+                           "overturning_angle": float(system.overturning_angle), "p2": float(system.p2),
+                           "aspect_ratio": float(system.aspect_ratio), "definition": sp.system_document},
+                "model": sp.model, "modes": sp.modes, "records": [], "summary": {}, "checks": {},
+                "acceptable": self.acceptable, "notes": list(self.notes), "run": self.run}
+
+    def _suite_dict(self) -> dict:
         sp, suite, system = self.spec, self.spec.suite, self.spec.system
         details = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in suite.details.items()}
         recs = []
@@ -490,6 +540,8 @@ class Assessment:
 
 
 def _notes(spec: AssessmentSpec) -> list[str]:
+    if spec.suite is None:
+        return list(spec.collapse.notes) if spec.collapse is not None else []
     notes = list(spec.suite.notes)
     if spec.suite.scaling != "asce7":
         notes.append(f"the suite is scaled by {spec.suite.scaling!r}, not by ASCE 7-16 §16.2.3.2 "
@@ -528,13 +580,37 @@ def run_assessment(spec, *, workers=None, scheduler: str | None = None, client=N
     elif not isinstance(spec, AssessmentSpec):
         raise InputError("spec", "must be an AssessmentSpec, a file path or a dictionary")
     suite = spec.suite
-    demands, info = run_records(spec.system, suite.records, suite.scale_factors, model=spec.model,
-                                modes=spec.modes, workers=workers, scheduler=scheduler, client=client,
-                                progress=progress)
-    summary, checks, acceptable, reasons = acceptance(demands, spec.criteria, spec.risk_category,
-                                                      spec.record_limit_factor)
-    for d, why in zip(demands, reasons):
-        d["unacceptable"] = bool(why)
-        d["reasons"] = why
-    info = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in info.items()}
-    return Assessment(spec, demands, summary, checks, acceptable, info, tuple(_notes(spec)))
+    demands, summary, checks, acceptable, info = [], {}, {}, True, {}
+    if suite is not None:
+        demands, info = run_records(spec.system, suite.records, suite.scale_factors, model=spec.model,
+                                    modes=spec.modes, workers=workers, scheduler=scheduler, client=client,
+                                    progress=progress)
+        summary, checks, acceptable, reasons = acceptance(demands, spec.criteria, spec.risk_category,
+                                                          spec.record_limit_factor)
+        for d, why in zip(demands, reasons):
+            d["unacceptable"] = bool(why)
+            d["reasons"] = why
+        info = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in info.items()}
+    collapse, risk = _run_collapse_and_risk(spec, workers, scheduler, client, progress)
+    if collapse is not None:
+        acceptable = acceptable and collapse["passes"]
+        info = info or dict(collapse["run"])
+    return Assessment(spec, demands, summary, checks, acceptable, info, tuple(_notes(spec)), collapse, risk)
+
+
+def _run_collapse_and_risk(spec: AssessmentSpec, workers, scheduler, client, progress):
+    """The spec's collapse study and risk (``(None, None)`` without them)."""
+    if spec.collapse is None:
+        return None, None
+    from .collapse_margin import run_collapse_study
+    from .risk import risk_summary
+
+    collapse = run_collapse_study(spec.system, spec.collapse, model=spec.model, modes=spec.modes,
+                                  workers=workers, scheduler=scheduler, client=client, progress=progress)
+    risk = None
+    if spec.risk is not None:
+        median = collapse["SSF"] * collapse["S_CT"]
+        risk = risk_summary(spec.risk, median, collapse["beta_total"],
+                            basis="FEMA P695 collapse fragility: median SSF · S_CT, dispersion beta_total, "
+                                  "in Sa(T1) of the normalized set")
+    return collapse, risk

@@ -79,12 +79,17 @@ def command_summary(result: Assessment, out: Path, files, seconds: float) -> dic
     doc = result.as_dict()
     keep = ("name", "scale", "theta_max", "theta_ratio", "roof_displacement_max", "roof_drift_ratio",
             "story_drift_ratio", "base_shear_max", "overturned", "unacceptable", "reasons")
-    return {"out": str(out), "acceptable": doc["acceptable"], "risk_category": doc["risk_category"],
-            "model": doc["model"], "modes": doc["modes"], "T1": doc["system"]["T1"],
-            "period_range": doc["period_range"], "summary": doc["summary"], "checks": doc["checks"],
-            "records": [{k: r.get(k) for k in keep} for r in doc["records"]], "notes": doc["notes"],
-            "files": [str(f) for f in files], "backend": doc["run"]["backend"],
-            "workers": doc["run"]["workers"], "seconds": round(seconds, 3)}
+    out_doc = {"out": str(out), "acceptable": doc["acceptable"], "risk_category": doc.get("risk_category"),
+               "model": doc["model"], "modes": doc["modes"], "T1": doc["system"]["T1"],
+               "period_range": doc.get("period_range"), "summary": doc["summary"], "checks": doc["checks"],
+               "records": [{k: r.get(k) for k in keep} for r in doc["records"]], "notes": doc["notes"],
+               "files": [str(f) for f in files], "backend": doc["run"]["backend"],
+               "workers": doc["run"]["workers"], "seconds": round(seconds, 3)}
+    if "collapse" in doc:
+        out_doc["collapse"] = {k: v for k, v in doc["collapse"].items() if k != "records"}
+    if "risk" in doc:
+        out_doc["risk"] = {k: v for k, v in doc["risk"].items() if k != "hazard_curve"}
+    return out_doc
 
 
 # ----------------------------------------------------------------------------- tables
@@ -167,11 +172,25 @@ def _report(result: Assessment, doc: dict, folder: Path, figures: bool) -> str:
     s = doc["system"]
     title = sp.title or f"rockflex assess — {s['stories']}-story {s['building']} building on a {s['base']}"
     rep = Report(title)
+    if sp.suite is not None:
+        _suite_sections(rep, doc, folder, figures)
+    else:
+        rep.paragraph(f"{s['stories']}-story {s['building']} building on a rocking {s['base']}: fixed-base "
+                      f"T1 = {s['T1']:.4g} s, θ_ov = {s['overturning_angle']:.4g} rad. Model: {doc['model']} "
+                      f"({doc['modes']} modes). A collapse study alone (no ASCE 7 suite).")
+    if "collapse" in doc:
+        from .collapse_report import collapse_sections
+        collapse_sections(rep, doc, folder, figures)
+    return rep.html()
+
+
+def _suite_sections(rep: Report, doc: dict, folder: Path, figures: bool) -> None:
+    s = doc["system"]
     failed = [name for name, c in doc["checks"].items() if not c["ok"]]
-    verdict = "ACCEPTABLE" if doc["acceptable"] else "NOT ACCEPTABLE"
+    ok = not failed
+    verdict = "ACCEPTABLE" if ok else "NOT ACCEPTABLE"
     rep.paragraph(f"{verdict} under ASCE 7-16 §16.4.1 (Risk Category {doc['risk_category']})"
-                  + ("" if doc["acceptable"] else f": fails {', '.join(failed)}"),
-                  cls="verdict " + ("ok" if doc["acceptable"] else "fail"))
+                  + ("" if ok else f": fails {', '.join(failed)}"), cls="verdict " + ("ok" if ok else "fail"))
     rep.heading("System and model")
     rep.paragraph(f"{s['stories']}-story {s['building']} building on a rocking {s['base']}: fixed-base "
                   f"T1 = {s['T1']:.4g} s, roof height {s['roof_height']:.4g} m, weight {s['weight']:.4g} N, "
@@ -225,7 +244,6 @@ def _report(result: Assessment, doc: dict, folder: Path, figures: bool) -> str:
                   f"{doc['run']['backend']} "
                   f"({doc['run']['workers']} worker(s)) in {doc['run']['seconds']:.2f} s. "
                   "See docs/assess.md for the clauses implemented and left out.")
-    return rep.html()
 
 
 def write_assessment(result: Assessment, out_dir, *, figures: bool = True) -> list[Path]:
@@ -243,16 +261,22 @@ def write_assessment(result: Assessment, out_dir, *, figures: bool = True) -> li
     try:
         doc = result.as_dict()
         (work / "assessment.json").write_text(dumps(doc) + "\n")
-        names = list(FILES)
-        if figures:
+        suite = result.spec.suite is not None
+        names = list(FILES) if suite else list(FILES[:3])
+        if figures and suite:
             _figures(result, work)
             names += list(FIGURES)
+        sheets = tables(doc) if suite else {}
+        if "collapse" in doc:
+            from .collapse_report import COLLAPSE_FIGURES, collapse_figures, collapse_tables
+            if figures:
+                collapse_figures(doc, work)
+                names += list(COLLAPSE_FIGURES)
+            sheets.update(collapse_tables(doc))
         (work / "report.html").write_text(_report(result, doc, work, figures))
-        sheets = tables(doc)
         write_workbook(work / "assessment.xlsx", sheets)
-        write_csv(work / "records.csv", sheets["records"])
-        write_csv(work / "checks.csv", sheets["checks"])
-        write_csv(work / "spectra.csv", sheets["spectra"])
+        for name in ("records", "checks", "spectra") if suite else ():
+            write_csv(work / f"{name}.csv", sheets[name])
         out.mkdir(exist_ok=True)
         for name in names:
             os.replace(work / name, out / name)
