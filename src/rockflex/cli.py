@@ -309,10 +309,50 @@ def assess(spec: Path = typer.Argument(..., help="assessment specification (.jso
               + f" — {doc['summary']['overturned_count']} overturned, "
               f"{doc['summary']['unacceptable_count']} unacceptable response(s); "
               f"{doc['backend']} on {doc['workers']} worker(s), {doc['seconds']:.1f} s")
+    if "collapse" in doc:
+        c = doc["collapse"]
+        con.print(f"FEMA P695 ({c['sdc']}): S_CT = {c['S_CT']:.4g} g, S_MT = {c['S_MT']:.4g} g, ACMR = "
+                  f"{c['ACMR']:.4g} vs {c['ACMR_limit']:.4g} acceptable: {'pass' if c['passes'] else 'FAIL'}; "
+                  f"P(overturn | MCE) = {c['probability_mce']:.3g}")
+    if "risk" in doc:
+        con.print(f"annual frequency of overturning {doc['risk']['annual_frequency']:.3g}/yr, "
+                  f"{doc['risk']['probability_50_years']:.3g} in 50 years")
     for note in doc["notes"]:
         con.print(f"note: {escape(note)}")
     for f in doc["files"]:
         con.print(f"wrote {escape(f)}")
+
+
+@app.command()
+def design(spec: Path = typer.Argument(..., help="design specification (.json or .toml): an assess spec "
+                                                "plus vary {field, range, seek}"),
+           out: Path = typer.Option(..., "--out", help="output folder"),
+           workers: Optional[int] = typer.Option(None, "--workers",
+                                                 help="local worker processes (default: all cores)"),
+           scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                   help="Dask scheduler address (tcp://host:8786)"),
+           json_: bool = typer.Option(False, "--json", help="print design.json")):
+    """Sizing: the smallest (or largest) value of one system field meeting every criterion
+    of an assessment (and ACMR, P(overturn | MCE), annual frequency); writes design.json,
+    design-curve.png, report.html and design.xlsx (see docs/design.md)."""
+    from .io.output import dumps
+    from .studies.design_report import design as run_design
+
+    doc = run_design(spec, out, workers=workers, scheduler=scheduler, progress=not json_)
+    if json_:
+        print(dumps(doc))
+        return
+    con = _console()
+    answer = "none in the range" if doc["value"] is None else f"{doc['value']:.5g}"
+    con.print(f"{doc['field']} ({doc['seek']}): {answer} — {doc['run']['evaluations']} assessments, "
+              f"{doc['seconds']:.1f} s")
+    for name, c in doc["criteria"].items():
+        value = "unbounded" if c["value"] is None else f"{c['value']:.4g}"
+        con.print(f"  {name}: {value} (limit {c['limit']:.4g}) {'pass' if c['ok'] else 'FAIL'}")
+    for note in doc["notes"]:
+        con.print(f"note: {note}", markup=False)
+    for f in doc["files"]:
+        con.print(f"wrote {f}", markup=False)
 
 
 def main(argv=None) -> int:

@@ -16,7 +16,7 @@ from ..simulate import model_modes
 from .axes import axis_values, whole
 from .record_set import record_set
 
-__all__ = ["SYSTEM_AXES", "SweepSpec", "load_spec", "spec_from_dict", "as_spec", "build_system"]
+__all__ = ["SYSTEM_AXES", "FIELD_ALTERNATIVES", "SweepSpec", "load_spec", "spec_from_dict", "as_spec", "build_system"]
 
 SYSTEM_AXES = {"stories": ("building", "stories"), "damping": ("building", "damping"),
                "period": ("building", "period"), "aspect_ratio": ("base", "aspect_ratio")}
@@ -32,6 +32,9 @@ _ALTERNATIVES = {
     ("base", "gamma"): (("base", "column_mass"),),
     ("base", "column_mass"): (("base", "gamma"),),
 }
+
+FIELD_ALTERNATIVES = _ALTERNATIVES
+"""Setting a system field overrides its alternatives: {(table, key): ((table, key), …)}."""
 
 _TOP_KEYS = ("system", "sweep", "records", "model", "chunk_size", "fragility")
 _MODEL_KEYS = ("kind", "modes")
