@@ -210,6 +210,9 @@ def assessment_from_dict(data, base_dir=".") -> AssessmentSpec:
             raise InputError(str(key), f"unknown key (allowed: {', '.join(SPEC_KEYS)})")
     base_dir = Path(base_dir)
     collapse_only = "collapse" in data and "records" not in data and "criteria" not in data
+    if "risk" in data and "collapse" not in data:
+        raise InputError("risk", "needs a collapse study (a 'collapse' table): its fragility is "
+                                 "integrated over the hazard curve")
     for key in ("system",) if collapse_only else ("system", "hazard"):
         if key not in data:
             raise InputError(key, "missing")
@@ -248,12 +251,7 @@ def _collapse_and_risk(data: Mapping, T1: float, base_dir: Path):
     from .risk import risk_spec
 
     collapse = collapse_spec(data["collapse"], T1, base_dir=base_dir) if "collapse" in data else None
-    curve = None
-    if "risk" in data:
-        curve = risk_spec(data["risk"], base_dir=base_dir)
-        if collapse is None:
-            raise InputError("risk", "needs a collapse study (a 'collapse' table): its fragility is "
-                                     "integrated over the hazard curve")
+    curve = risk_spec(data["risk"], base_dir=base_dir) if "risk" in data else None
     return collapse, curve
 
 

@@ -141,8 +141,9 @@ def annual_frequency(curve: HazardCurve, median: float, beta: float,
     P = Φ(ln(sa/median)/β).
 
     On a segment λ = k₀ sa^−k, so |dλ| = k λ(sa) d ln sa; the integral runs in ln sa over
-    median · exp(±10 β) and the hazard curve's own range, by Simpson's rule, and adds
-    the rest above in closed form (where P ≈ 1: λ at the upper end of the grid).
+    median · exp(±10 β) and the hazard curve's own range, by Simpson's rule on each piece
+    between the curve's points (where the slope k jumps), and adds the rest above in
+    closed form (where P ≈ 1: λ at the upper end).
 
     Parameters
     ----------
@@ -161,16 +162,26 @@ def annual_frequency(curve: HazardCurve, median: float, beta: float,
     beta = validate.positive("fragility_beta", beta)
     lo = min(math.log(median) - _SPAN * beta, math.log(curve.sa[0]))
     hi = max(math.log(median) + _SPAN * beta, math.log(curve.sa[-1]))
-    u = np.unique(np.concatenate([np.linspace(lo, hi, points), np.log(curve.sa)]))
-    sa = np.exp(u)
-    density = norm.cdf((u - math.log(median)) / beta) * curve.slope(sa) * curve.frequency(sa)
-    a, b = math.log(curve.sa[0]), math.log(curve.sa[-1])         # both are points of u
-    parts = [simpson(density[m], x=u[m]) if m.sum() > 1 else 0.0
-             for m in (u <= a, (u >= a) & (u <= b), u >= b)]
+    knots = np.log(curve.sa)
+    edges = np.unique(np.concatenate([[lo, hi], knots]))
+    low = high = middle = 0.0
+    for a, b in zip(edges, edges[1:]):      # one power law on each piece: Simpson converges fast
+        n = 2 * max(int(math.ceil(0.5 * points * (b - a) / (hi - lo))), 2) + 1
+        u = np.linspace(a, b, n)
+        sa = np.exp(u)
+        k = curve.slope(np.exp(0.5 * (a + b)))
+        piece = simpson(norm.cdf((u - math.log(median)) / beta) * k * curve.frequency(sa), x=u)
+        if b <= knots[0]:
+            low += piece
+        elif a >= knots[-1]:
+            high += piece
+        else:
+            middle += piece
+    sa = np.exp(edges)
     above = float(norm.cdf((hi - math.log(median)) / beta) * curve.frequency(sa[-1]))
-    total = float(sum(parts)) + above
-    return {"annual_frequency": total, "tail_low": float(parts[0]) / total if total else 0.0,
-            "tail_high": (float(parts[2]) + above) / total if total else 0.0}
+    total = float(low + middle + high) + above
+    return {"annual_frequency": total, "tail_low": float(low) / total if total else 0.0,
+            "tail_high": (float(high) + above) / total if total else 0.0}
 
 
 def power_law_frequency(k0: float, k: float, median: float, beta: float) -> float:
