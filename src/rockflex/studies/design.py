@@ -186,13 +186,22 @@ def design_from_dict(data, base_dir=".") -> DesignSpec:
 
 
 # ----------------------------------------------------------------------------- one value
-def evaluate(spec: DesignSpec, value: float, *, workers=None, scheduler=None, client=None) -> dict:
+def _needs_collapse(spec: DesignSpec) -> bool:
+    return bool(set(spec.criteria) & set(DESIGN_CRITERIA))
+
+
+def evaluate(spec: DesignSpec, value: float, *, workers=None, scheduler=None, client=None,
+             full: bool = False) -> dict:
     """Assess the system with the field at ``value`` (the spec's records and factors):
-    ``{"value", "ok", "criteria": {name: {limit, value, ok}}, "acceptable", "seconds"}``."""
+    ``{"value", "ok", "criteria": {name: {limit, value, ok}}, "acceptable", "seconds"}``.
+    The collapse study (and risk) runs only where a criterion needs it, or with ``full``
+    (then ``collapse`` and ``risk`` summaries are added)."""
     t0 = time.perf_counter()
     doc = system_at(spec.system_document, spec.path, value)
     a = spec.assessment
     aspec = replace(a, system=system_from_dict(doc), system_document=doc)
+    if not (full or _needs_collapse(spec)):
+        aspec = replace(aspec, collapse=None, risk=None)
     result = run_assessment(aspec, workers=workers, scheduler=scheduler, client=client)
     crit = {name: {"limit": c["limit"], "value": c["value"], "ok": bool(c["ok"])}
             for name, c in result.checks.items()}
@@ -205,8 +214,13 @@ def evaluate(spec: DesignSpec, value: float, *, workers=None, scheduler=None, cl
     if "annual_frequency" in spec.criteria:
         f, lim = result.risk["annual_frequency"], spec.criteria["annual_frequency"]
         crit["annual_frequency"] = {"limit": lim, "value": f, "ok": bool(f <= lim), "log": True}
-    return {"value": float(value), "ok": all(c["ok"] for c in crit.values()), "criteria": crit,
-            "acceptable": bool(result.acceptable), "seconds": round(time.perf_counter() - t0, 3)}
+    out = {"value": float(value), "ok": all(c["ok"] for c in crit.values()), "criteria": crit,
+           "acceptable": bool(result.acceptable), "seconds": round(time.perf_counter() - t0, 3)}
+    if full and result.collapse is not None:
+        out["collapse"] = {k: v for k, v in result.collapse.items() if k != "records"}
+    if full and result.risk is not None:
+        out["risk"] = {k: v for k, v in result.risk.items() if k != "hazard_curve"}
+    return out
 
 
 # ----------------------------------------------------------------------------- the search
@@ -273,7 +287,14 @@ def run_design(spec: DesignSpec, *, workers=None, scheduler=None, client=None, p
             if 0 <= k < len(grid):
                 good, fail = _bisect(spec, curve[k], good, step, curve)
         bar.update(task, completed=spec.points + n_bisect)
-    return _document(spec, good, fail, curve, monotone, notes, time.perf_counter() - t0)
+    at_answer = None
+    if good is not None and spec.assessment.collapse is not None and not _needs_collapse(spec):
+        at_answer = evaluate(spec, good["value"], workers=workers, scheduler=scheduler, client=client,
+                             full=True)              # the collapse margin and risk of the answer
+    doc = _document(spec, good, fail, curve, monotone, notes, time.perf_counter() - t0)
+    if at_answer is not None:
+        doc["at_answer"] = {k: at_answer[k] for k in ("collapse", "risk") if k in at_answer}
+    return doc
 
 
 def _notes(spec: DesignSpec, monotone: bool, j, curve: list) -> list[str]:
