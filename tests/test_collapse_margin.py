@@ -83,7 +83,8 @@ def test_overturning_scales_rerun_at_099_and_101(study, stored, system):
     for r in c["records"]:
         assert not r["censored"]
         rec, s = stored[r["name"]], r["collapse_scale"]
-        at = {f: rf.simulate(system, rec, model="surrogate", scale=f * s, energy=False, series=False).overturned
+        at = {f: rf.simulate(system, rec, model="surrogate", scale=f * s, energy=False,
+                             series=False).overturned
               for f in (0.99, 1.0, 1.01)}
         assert at[1.0], r["name"]                      # the scale found overturns
         assert not at[0.99], r["name"]                 # just below it survives
@@ -108,7 +109,7 @@ def test_p695_arithmetic(study, system):
     T1 = float(system.building.modes.periods[0])
     assert c["period"] == pytest.approx(T1)
     assert c["S_MT"] == pytest.approx(fema_p695.smt(T1, "dmax"), rel=1e-12)
-    assert c["S_MT"] == pytest.approx(0.9, rel=1e-9)        # Dmax: S_M1 / T = 0.9 g at T = 1 s (P695 Table 5-1)
+    assert c["S_MT"] == pytest.approx(0.9, rel=1e-9)   # Dmax: S_M1 / T = 0.9 g at T = 1 s (P695 Table 5-1)
     f = sorted(r["collapse_factor"] for r in c["records"])
     snrt = math.exp(np.mean([math.log(r["scale"] * r["sa_T1_stored"]) for r in c["records"]]))
     assert c["S_CT"] == pytest.approx(f[1] * snrt, rel=1e-12)      # 2 of 4 overturned

@@ -61,8 +61,8 @@ def test_min_half_width_passes_at_the_answer_and_fails_just_below(half_width):
     assert below < v and (v - below) <= 0.005 * v
     at = run_assessment(_assess_spec(_foundation(v), {"theta_ratio_mean": 0.3}))
     assert at.acceptable
-    assert at.checks["theta_ratio_mean"]["value"] == pytest.approx(doc["criteria"]["theta_ratio_mean"]["value"],
-                                                                   rel=1e-12)
+    assert at.checks["theta_ratio_mean"]["value"] == pytest.approx(
+        doc["criteria"]["theta_ratio_mean"]["value"], rel=1e-12)
     assert not run_assessment(_assess_spec(_foundation(below), {"theta_ratio_mean": 0.3})).acceptable
 
 
@@ -92,12 +92,14 @@ def test_max_aspect_ratio_passes_at_it_and_fails_just_above(tmp_path):
     assert above > v and (above - v) <= 0.005 * v
     base = {"kind": "foundation", "mass": 1.0e5}
     assert run_assessment(_assess_spec(dict(base, aspect_ratio=v), {"theta_ratio_mean": 0.3})).acceptable
-    assert not run_assessment(_assess_spec(dict(base, aspect_ratio=above), {"theta_ratio_mean": 0.3})).acceptable
+    assert not run_assessment(_assess_spec(dict(base, aspect_ratio=above),
+                                           {"theta_ratio_mean": 0.3})).acceptable
 
 
 def test_acmr_criterion(tmp_path):
     collapse = {"method": "fema-p695", "sdc": "Dmax", "beta_total": 0.5, "records": ["FF01a", "FF02a"]}
-    system = {"building": BUILDING["building"], "base": {"kind": "foundation", "aspect_ratio": 5.0, "mass": 1e5}}
+    system = {"building": BUILDING["building"],
+              "base": {"kind": "foundation", "aspect_ratio": 5.0, "mass": 1e5}}
     spec = {"system": system, "model": "surrogate", "collapse": collapse, "criteria": {"acmr": "pass"},
             "vary": {"field": "base.half_width", "range": [0.1, 4], "seek": "min", "points": 4}}
     status, _ = _design(tmp_path, spec)

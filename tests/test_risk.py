@@ -102,7 +102,8 @@ def test_curve_from_file(tmp_path):
 
 
 @pytest.mark.parametrize("value, fld", [
-    ({"hazard_curve": {"sa": [0.1, 0.5], "annual_frequency": [1e-3, 1e-2]}}, "risk.hazard_curve.annual_frequency"),
+    ({"hazard_curve": {"sa": [0.1, 0.5], "annual_frequency": [1e-3, 1e-2]}},
+     "risk.hazard_curve.annual_frequency"),
     ({"hazard_curve": {"sa": [0.5, 0.1], "annual_frequency": [1e-2, 1e-3]}}, "risk.hazard_curve.sa"),
     ({"hazard_curve": {"sa": [-0.1, 0.5], "annual_frequency": [1e-2, 1e-3]}}, "risk.hazard_curve.sa"),
     ({"hazard_curve": {"sa": [0.1], "annual_frequency": [1e-2]}}, "risk.hazard_curve.sa"),

@@ -312,7 +312,8 @@ def assess(spec: Path = typer.Argument(..., help="assessment specification (.jso
     if "collapse" in doc:
         c = doc["collapse"]
         con.print(f"FEMA P695 ({c['sdc']}): S_CT = {c['S_CT']:.4g} g, S_MT = {c['S_MT']:.4g} g, ACMR = "
-                  f"{c['ACMR']:.4g} vs {c['ACMR_limit']:.4g} acceptable: {'pass' if c['passes'] else 'FAIL'}; "
+                  f"{c['ACMR']:.4g} vs {c['ACMR_limit']:.4g} acceptable: "
+                  f"{'pass' if c['passes'] else 'FAIL'}; "
                   f"P(overturn | MCE) = {c['probability_mce']:.3g}")
     if "risk" in doc:
         con.print(f"annual frequency of overturning {doc['risk']['annual_frequency']:.3g}/yr, "

@@ -254,7 +254,8 @@ def _bisect(spec: DesignSpec, fail: dict, good: dict, step, curve: list) -> tupl
     return good, fail
 
 
-def run_design(spec: DesignSpec, *, workers=None, scheduler=None, client=None, progress: bool = False) -> dict:
+def run_design(spec: DesignSpec, *, workers=None, scheduler=None, client=None,
+               progress: bool = False) -> dict:
     """Search the range for the answer (module docstring); returns the ``design.json``
     document: ``field``, ``value`` (None where no value in the range passes), ``seek``,
     ``criteria`` at the answer, ``failing`` (the nearest failing point found), ``curve``
@@ -305,10 +306,12 @@ def _notes(spec: DesignSpec, monotone: bool, j, curve: list) -> list[str]:
         notes.append(f"the criteria are not monotone in {spec.field} on the grid ({pattern}); the answer is "
                      f"the safe one: every grid value {'above' if spec.seek == 'min' else 'below'} it passes")
     if j is None:
-        notes.append(f"no value of {spec.field} in [{spec.range[0]:g}, {spec.range[1]:g}] meets every criterion "
+        notes.append(f"no value of {spec.field} in [{spec.range[0]:g}, {spec.range[1]:g}] meets every "
+                     f"criterion "
                      f"at the {'upper' if spec.seek == 'min' else 'lower'} end of the range")
     elif (spec.seek == "min" and j == 0) or (spec.seek == "max" and j == len(curve) - 1):
-        notes.append(f"the whole grid passes: the answer is the range's {'lower' if spec.seek == 'min' else 'upper'}"
+        end = "lower" if spec.seek == "min" else "upper"
+        notes.append(f"the whole grid passes: the answer is the range's {end}"
                      f" end, {curve[j]['value']:g} (widen the range to look further)")
     if spec.path[0] == "building":
         notes.append(f"{spec.field} changes the building: its records and scale factors are those chosen for "
@@ -325,7 +328,8 @@ def _document(spec: DesignSpec, good, fail, curve, monotone, notes, seconds: flo
              if a.collapse is not None else [])
     return {"field": spec.field, "value": None if good is None else good["value"], "seek": spec.seek,
             "range": list(spec.range), "tolerance": spec.tolerance,
-            "criteria": (curve[spec.points - 1 if spec.seek == "min" else 0] if good is None else good)["criteria"],
+            "criteria": (curve[spec.points - 1 if spec.seek == "min" else 0] if good is None
+                         else good)["criteria"],
             "failing": fail, "monotone": monotone, "curve": curve, "notes": notes,
             "records": recs, "collapse_records": crecs, "model": a.model, "modes": a.modes,
             "run": {"evaluations": len(curve), "seconds": round(seconds, 3)}}

@@ -81,7 +81,8 @@ def _report(doc: dict, folder: Path, figures: bool) -> str:
                                         "(crosses), limit (dashed), the answer (vertical line).")
     rep.heading("Criteria at the answer")
     rep.table(["criterion", "limit", "value", "ok"],
-              [[n, c["limit"], c["value"], "pass" if c["ok"] else "FAIL"] for n, c in doc["criteria"].items()],
+              [[n, c["limit"], c["value"], "pass" if c["ok"] else "FAIL"]
+               for n, c in doc["criteria"].items()],
               classes=["ok" if c["ok"] else "fail" for c in doc["criteria"].values()])
     rep.heading("Search")
     rep.paragraph(f"Grid then bisection; the pass/fail pattern on the grid is "
@@ -89,7 +90,8 @@ def _report(doc: dict, folder: Path, figures: bool) -> str:
                   f"assessments in {doc['run']['seconds']:.1f} s ({doc['model']} model).")
     names = list(doc["criteria"])
     rep.table([doc["field"], "stage", "ok"] + names,
-              [[p["value"], p["stage"], "pass" if p["ok"] else "fail"] + [p["criteria"][n]["value"] for n in names]
+              [[p["value"], p["stage"], "pass" if p["ok"] else "fail"]
+               + [p["criteria"][n]["value"] for n in names]
                for p in sorted(doc["curve"], key=lambda p: p["value"])])
     if doc["notes"]:
         rep.heading("Notes")

@@ -16,7 +16,8 @@ from ..simulate import model_modes
 from .axes import axis_values, whole
 from .record_set import record_set
 
-__all__ = ["SYSTEM_AXES", "FIELD_ALTERNATIVES", "SweepSpec", "load_spec", "spec_from_dict", "as_spec", "build_system"]
+__all__ = ["SYSTEM_AXES", "FIELD_ALTERNATIVES", "SweepSpec", "load_spec", "spec_from_dict", "as_spec",
+           "build_system"]
 
 SYSTEM_AXES = {"stories": ("building", "stories"), "damping": ("building", "damping"),
                "period": ("building", "period"), "aspect_ratio": ("base", "aspect_ratio")}
