@@ -27,6 +27,7 @@ from ..io.systems import PRESETS, preset, read_document, system_from_dict
 from ..model.rocking import RockingSystem
 from ..simulate import NumericalWarning, model_modes, simulate
 from ..version import __version__
+from .collapse_margin import collapse_and_risk_specs, run_collapse_and_risk
 from .executors import get_executor, worker_count
 from .hazard import TargetSpectrum, target_spectrum
 from .scaling import ScaledSuite, recommended_period_range, scale_suite
@@ -237,22 +238,11 @@ def assessment_from_dict(data, base_dir=".") -> AssessmentSpec:
     if not collapse_only:
         target = target_spectrum(data["hazard"], field="hazard", base_dir=base_dir)
         suite = scale_suite(target, data.get("records", {}), T1, field="records", base_dir=base_dir)
-    collapse, curve = _collapse_and_risk(data, T1, base_dir)
+    collapse, curve = collapse_and_risk_specs(data, T1, base_dir)
     document = {k: copy.deepcopy(v) for k, v in data.items() if k != "system"}
     document["system"] = data["system"] if isinstance(data["system"], str) else "inline"
     return AssessmentSpec(title, system, system_doc, T1, target, suite, criteria, risk, model, modes,
                           factor, document, base_dir, collapse, curve)
-
-
-def _collapse_and_risk(data: Mapping, T1: float, base_dir: Path):
-    """The ``collapse`` study (:func:`~rockflex.studies.collapse_margin.collapse_spec`) and
-    the ``risk`` hazard curve (:func:`~rockflex.studies.risk.risk_spec`), or None."""
-    from .collapse_margin import collapse_spec
-    from .risk import risk_spec
-
-    collapse = collapse_spec(data["collapse"], T1, base_dir=base_dir) if "collapse" in data else None
-    curve = risk_spec(data["risk"], base_dir=base_dir) if "risk" in data else None
-    return collapse, curve
 
 
 # ----------------------------------------------------------------------------- one record
@@ -480,21 +470,23 @@ class Assessment:
             doc["risk"] = self.risk
         return doc
 
-    def _system_dict(self) -> dict:
-        """The document of a spec that holds a collapse study alone."""
+    def _system_block(self) -> dict:
         sp, system = self.spec, self.spec.system
         b = system.building
-        return {"rockflex_version": __version__, "title": sp.title,
-                "system": {"file": sp.document["system"], "base": system.kind, "building": b.kind,
-                           "stories": b.stories, "T1": sp.T1, "periods": b.modes.periods.tolist(),
-                           "roof_height": float(b.heights[-1]), "weight": float(b.total_mass) * G,
-                           "overturning_angle": float(system.overturning_angle), "p2": float(system.p2),
-                           "aspect_ratio": float(system.aspect_ratio), "definition": sp.system_document},
-                "model": sp.model, "modes": sp.modes, "records": [], "summary": {}, "checks": {},
-                "acceptable": self.acceptable, "notes": list(self.notes), "run": self.run}
+        return {"file": sp.document["system"], "base": system.kind, "building": b.kind,
+                "stories": b.stories, "T1": sp.T1, "periods": b.modes.periods.tolist(),
+                "roof_height": float(b.heights[-1]), "weight": float(b.total_mass) * G,
+                "overturning_angle": float(system.overturning_angle), "p2": float(system.p2),
+                "aspect_ratio": float(system.aspect_ratio), "definition": sp.system_document}
+
+    def _system_dict(self) -> dict:
+        """The document of a spec that holds a collapse study alone."""
+        return {"rockflex_version": __version__, "title": self.spec.title, "system": self._system_block(),
+                "model": self.spec.model, "modes": self.spec.modes, "records": [], "summary": {},
+                "checks": {}, "acceptable": self.acceptable, "notes": list(self.notes), "run": self.run}
 
     def _suite_dict(self) -> dict:
-        sp, suite, system = self.spec, self.spec.suite, self.spec.system
+        sp, suite = self.spec, self.spec.suite
         details = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in suite.details.items()}
         recs = []
         for i, (r, d) in enumerate(zip(suite.records, self.records)):
@@ -504,16 +496,11 @@ class Assessment:
                 row["fit_factor"] = float(details["fit_factors"][i])
             row.update(d)
             recs.append(row)
-        b = system.building
         lo, hi = suite.period_range
         return {
             "rockflex_version": __version__,
             "title": sp.title,
-            "system": {"file": sp.document["system"], "base": system.kind, "building": b.kind,
-                       "stories": b.stories, "T1": sp.T1, "periods": b.modes.periods.tolist(),
-                       "roof_height": float(b.heights[-1]), "weight": float(b.total_mass) * G,
-                       "overturning_angle": float(system.overturning_angle), "p2": float(system.p2),
-                       "aspect_ratio": float(system.aspect_ratio), "definition": sp.system_document},
+            "system": self._system_block(),
             "model": sp.model, "modes": sp.modes,
             "hazard": {"spec": sp.document["hazard"], "kind": sp.target.kind,
                        "description": sp.target.description,
@@ -589,26 +576,10 @@ def run_assessment(spec, *, workers=None, scheduler: str | None = None, client=N
             d["unacceptable"] = bool(why)
             d["reasons"] = why
         info = {k: (round(v, 3) if isinstance(v, float) else v) for k, v in info.items()}
-    collapse, risk = _run_collapse_and_risk(spec, workers, scheduler, client, progress)
+    collapse, risk = (None, None) if spec.collapse is None else run_collapse_and_risk(
+        spec.system, spec.collapse, spec.risk, model=spec.model, modes=spec.modes, workers=workers,
+        scheduler=scheduler, client=client, progress=progress)
     if collapse is not None:
         acceptable = acceptable and collapse["passes"]
         info = info or dict(collapse["run"])
     return Assessment(spec, demands, summary, checks, acceptable, info, tuple(_notes(spec)), collapse, risk)
-
-
-def _run_collapse_and_risk(spec: AssessmentSpec, workers, scheduler, client, progress):
-    """The spec's collapse study and risk (``(None, None)`` without them)."""
-    if spec.collapse is None:
-        return None, None
-    from .collapse_margin import run_collapse_study
-    from .risk import risk_summary
-
-    collapse = run_collapse_study(spec.system, spec.collapse, model=spec.model, modes=spec.modes,
-                                  workers=workers, scheduler=scheduler, client=client, progress=progress)
-    risk = None
-    if spec.risk is not None:
-        median = collapse["SSF"] * collapse["S_CT"]
-        risk = risk_summary(spec.risk, median, collapse["beta_total"],
-                            basis="FEMA P695 collapse fragility: median SSF · S_CT, dispersion beta_total, "
-                                  "in Sa(T1) of the normalized set")
-    return collapse, risk

@@ -31,8 +31,7 @@ from .scaling import ScaledSuite, record_spectra, scale_suite
 
 __all__ = ["COLLAPSE_KEYS", "SDCS", "RATINGS", "MU_T", "MU_T_RATINGS", "IDA_FRACTIONS", "CHECK_BELOW",
            "CHECK_ABOVE", "LADDER", "MAX_RESEARCHES", "CollapseSpec", "collapse_spec", "half_overturn_factor",
-           "collapse_margin",
-           "run_collapse_study"]
+           "collapse_margin", "run_collapse_study", "collapse_and_risk_specs", "run_collapse_and_risk"]
 
 COLLAPSE_KEYS = ("method", "sdc", "beta_total", "ratings", "mu_T", "suite", "records", "rtol",
                  "collapse_probability")
@@ -335,3 +334,31 @@ def run_collapse_study(system: RockingSystem, spec: CollapseSpec, *, model: str 
     out = collapse_margin(spec, searches)
     out["run"] = info
     return out
+
+
+def collapse_and_risk_specs(data: Mapping, T1: float, base_dir) -> tuple:
+    """An assessment spec's ``collapse`` study (:func:`collapse_spec`) and ``risk`` hazard
+    curve (:func:`~rockflex.studies.risk.risk_spec`), each None where absent."""
+    from .risk import risk_spec
+
+    collapse = collapse_spec(data["collapse"], T1, base_dir=base_dir) if "collapse" in data else None
+    curve = risk_spec(data["risk"], base_dir=base_dir) if "risk" in data else None
+    return collapse, curve
+
+
+def run_collapse_and_risk(system: RockingSystem, spec: CollapseSpec, curve=None, *, model: str = "full",
+                          modes: int | None = None, workers=None, scheduler=None, client=None,
+                          progress: bool = False) -> tuple[dict, dict | None]:
+    """:func:`run_collapse_study`, and with a hazard curve the ``risk`` document
+    (:func:`~rockflex.studies.risk.risk_summary`) of P695's collapse fragility: median
+    SSF · S_CT, dispersion β_total, in the normalized set's median Sa(T₁)."""
+    from .risk import risk_summary
+
+    collapse = run_collapse_study(system, spec, model=model, modes=modes, workers=workers,
+                                  scheduler=scheduler, client=client, progress=progress)
+    if curve is None:
+        return collapse, None
+    risk = risk_summary(curve, collapse["SSF"] * collapse["S_CT"], collapse["beta_total"],
+                        basis="FEMA P695 collapse fragility: median SSF · S_CT, dispersion beta_total, "
+                              "in Sa(T1) of the normalized set")
+    return collapse, risk
