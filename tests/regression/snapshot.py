@@ -59,7 +59,7 @@ def systems() -> list[str]:
     from rockflex.io.systems import PRESETS
     examples = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").iterdir()
                       if p.suffix in (".json", ".toml") and p.stem != "spectrum"
-                      and not p.stem.startswith("assess-"))
+                      and not p.stem.startswith(("assess-", "design-")))
     return list(PRESETS) + examples
 
 
