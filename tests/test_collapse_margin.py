@@ -78,6 +78,16 @@ def test_collapse_alone_writes_its_files(study):
     assert "IDA" in (out / "report.html").read_text()
 
 
+def test_collapse_alone_on_the_console(tmp_path, capsys):
+    p = tmp_path / "spec.json"
+    spec = _spec()
+    spec["collapse"]["records"] = NAMES[:2]
+    p.write_text(json.dumps(spec))
+    assert main(["assess", str(p), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "FEMA P695 (Dmax)" in out and "ACMR" in out
+
+
 def test_overturning_scales_rerun_at_099_and_101(study, stored, system):
     c = study[0]["collapse"]
     for r in c["records"]:

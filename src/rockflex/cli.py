@@ -304,11 +304,12 @@ def assess(spec: Path = typer.Argument(..., help="assessment specification (.jso
         value = "unbounded" if c["value"] is None else f"{c['value']:.4g}"
         table.add_row(name, f"{c['limit']:.4g}", value, "pass" if c["ok"] else "FAIL")
     con = _console()
-    con.print(table)
-    con.print(("ACCEPTABLE" if doc["acceptable"] else "NOT ACCEPTABLE")
-              + f" — {doc['summary']['overturned_count']} overturned, "
-              f"{doc['summary']['unacceptable_count']} unacceptable response(s); "
-              f"{doc['backend']} on {doc['workers']} worker(s), {doc['seconds']:.1f} s")
+    if doc["records"]:                     # not for a collapse study alone
+        con.print(table)
+        con.print(("ACCEPTABLE" if doc["acceptable"] else "NOT ACCEPTABLE")
+                  + f" — {doc['summary']['overturned_count']} overturned, "
+                  f"{doc['summary']['unacceptable_count']} unacceptable response(s); "
+                  f"{doc['backend']} on {doc['workers']} worker(s), {doc['seconds']:.1f} s")
     if "collapse" in doc:
         c = doc["collapse"]
         con.print(f"FEMA P695 ({c['sdc']}): S_CT = {c['S_CT']:.4g} g, S_MT = {c['S_MT']:.4g} g, ACMR = "
