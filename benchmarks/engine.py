@@ -19,6 +19,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import importlib.util
 import shutil
 import statistics
@@ -33,7 +34,7 @@ from scipy import signal
 
 import rockflex as rf
 
-RUN_HYBRID = sys.modules["rockflex.simulate"].run_hybrid
+RUN_HYBRID = importlib.import_module("rockflex.simulate").run_hybrid  # the module, not rf.simulate
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import reference_response  # noqa: E402
 
