@@ -166,3 +166,19 @@ def test_bad_design_one_line_exit_2(change, fld, tmp_path, capsys):
     assert status == 2
     assert len(lines) == 1 and lines[0].startswith(f"error: {fld}:"), lines
     assert not (tmp_path / "out").exists()
+
+
+def test_design_quiet_prints_nothing_and_writes_its_files(tmp_path, capfd):
+    """``rockflex design --quiet``: no progress bar, no lines; design.json still written and
+    the same answer as the ``--json`` run (issue 16's command-line habits)."""
+    spec = _assess_spec({"kind": "foundation", "aspect_ratio": 5.0, "mass": 1.0e5}, {"theta_ratio_mean": 0.3})
+    spec["vary"] = {"field": "base.half_width", "range": [1, 8], "seek": "min", "points": 3}
+    p = tmp_path / "spec.json"
+    p.write_text(json.dumps(spec))
+    capfd.readouterr()
+    assert main(["design", str(p), "--out", str(tmp_path / "q"), "--workers", "1", "--quiet"]) == 0
+    out, err = capfd.readouterr()
+    assert (out, err) == ("", "")
+    quiet = json.loads((tmp_path / "q" / "design.json").read_text())
+    status, loud = _design(tmp_path, spec)
+    assert status == 0 and quiet["value"] == json.loads(loud)["value"]

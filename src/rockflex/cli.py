@@ -389,16 +389,19 @@ def design(spec: Path = typer.Argument(..., help="design specification (.json or
                                                  help="local worker processes (default: all cores)"),
            scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                                    help="Dask scheduler address (tcp://host:8786)"),
-           json_: bool = typer.Option(False, "--json", help="print design.json")):
+           json_: bool = typer.Option(False, "--json", help="print design.json"),
+           quiet: bool = typer.Option(False, "--quiet", "-q", help=QUIET_HELP)):
     """Sizing: the smallest (or largest) value of one system field meeting every criterion
     of an assessment (and ACMR, P(overturn | MCE), annual frequency); writes design.json,
     design-curve.png, report.html and design.xlsx (see docs/design.md)."""
     from .io.output import dumps
     from .studies.design_report import design as run_design
 
-    doc = run_design(spec, out, workers=workers, scheduler=scheduler, progress=not json_)
+    doc = run_design(spec, out, workers=workers, scheduler=scheduler, progress=not (json_ or quiet))
     if json_:
         print(dumps(doc))
+        return
+    if quiet:
         return
     con = _console()
     answer = "none in the range" if doc["value"] is None else f"{doc['value']:.5g}"
