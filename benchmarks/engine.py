@@ -108,7 +108,7 @@ def load_baseline(src):
 def speed_table(recs, repeats, baseline):
     print(f"{'record':20s} {'system':20s} {'model':9s} {'default/s':>10s} {'off/s':>10s} {'def/off':>8s} "
           f"{'floor/s':>10s} {'off/floor':>9s} {'def/floor':>9s}"
-          + (f" {'base/off':>9s}" if baseline else ""))
+          + (f" {'base/off':>9s} {'base/thr':>9s}" if baseline else ""))
     for rname, rec in recs.items():
         for name in SYSTEMS:
             s = rf.load_system(name)
@@ -121,13 +121,17 @@ def speed_table(recs, repeats, baseline):
                     hb = mod.HybridSystem(mod.load_system(name), k)
                     rb = mod.Record(rec.time, rec.acceleration)
                     fns["base"] = lambda hb=hb, rb=rb, f=base_run: f(hb, rb, series=False, energy=False)
+                    # like for like: a baseline before the free-motion rule stops at the first |θ| = θ_ov
+                    fns["thr"] = lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=False, energy=False,
+                                                                   overturning="threshold")
                 t = interleaved(fns, repeats)
                 t_floor = floor_seconds(hs, rec, repeats)
                 steps = rec.npts - 1
                 line = (f"{rname:20s} {name:20s} {label:9s} {steps / t['default']:10.3g} "
                         f"{steps / t['off']:10.3g} {t['default'] / t['off']:8.2f} {steps / t_floor:10.3g} "
                         f"{t_floor / t['off']:9.2f} {t_floor / t['default']:9.2f}")
-                print(line + (f" {t['base'] / t['off']:9.2f}" if baseline else ""), flush=True)
+                ratios = f" {t['base'] / t['off']:9.2f} {t['base'] / t['thr']:9.2f}" if baseline else ""
+                print(line + ratios, flush=True)
 
 
 def base_dict(s):
@@ -172,7 +176,9 @@ def main(argv=None):
     recs = records(args.copies)
     baseline = load_baseline(args.baseline) if args.baseline else None
     print(f"steps/s, medians of {args.repeats} interleaved repeats; default = series and energy on; "
-          f"off = series and energy off" + ("; base = the baseline's energy-off call" if baseline else ""))
+          "off = series and energy off"
+          + ("; base = the baseline's energy-off call; thr = ours, energy off, under"
+             " overturning='threshold' (the baseline's rule)" if baseline else ""))
     speed_table(recs, args.repeats, baseline)
     if not args.no_reference:
         print("\nfull model, default call, against the solve_ivp reference (DOP853, rtol 1e-10, restarted "

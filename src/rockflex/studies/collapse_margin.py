@@ -22,6 +22,7 @@ from .. import validate
 from ..errors import InputError
 from ..io.systems import check_keys
 from ..model.hybrid import HybridSystem
+from ..model.overturning import DEFAULT_RULE
 from ..model.rocking import RockingSystem
 from ..simulate import NumericalWarning, model_modes, run_hybrid
 from .collapse import RTOL, collapse_scale
@@ -308,7 +309,8 @@ def collapse_margin(spec: CollapseSpec, searches: list[dict]) -> dict:
                         "survives_below": s.get("survives_below"),
                         "overturns_above": s.get("overturns_above"),
                         "ida": s["ida"]})
-    return {"method": "fema-p695", "sdc": spec.sdc, "period": spec.T, "S_MT": spec.S_MT,
+    return {"method": "fema-p695", "overturning": DEFAULT_RULE, "sdc": spec.sdc, "period": spec.T,
+            "S_MT": spec.S_MT,
             "SNRT_anchored": snrt, "S_CT": s_ct, "S_CT_bounded": bounded, "CMR": cmr, "mu_T": spec.mu_T,
             "SSF": spec.SSF, "ACMR": acmr, "ACMR_acceptable": accept, "collapse_probability":
             spec.collapse_probability, "ACMR_limit": limit, "beta_total": spec.beta_total,
