@@ -82,6 +82,8 @@ nav:
       - Sweeps and fragility: sweeps.md
       - Hazard, selection and scaling: hazard.md
       - The ASCE 7 assessment: assess.md
+      - Collapse margin, risk and sizing: design.md
+      - The explorer in the browser: explore.md
       - rockflex and OpenSeesPy: opensees.md
       - How far to trust the surrogate: surrogate-accuracy.md
   - Reference:
