@@ -113,7 +113,7 @@ def _run_record(buildings: _Buildings, args):
         rec = Record(time, accel * scale)
         for j, pair in enumerate(buildings.hybrid[base]):
             for im, hs in enumerate(pair):
-                r = run_hybrid(hs, rec, series=False, energy=False)
+                r = run_hybrid(hs, rec, series=False, energy=False, warn=False)
                 out["u_max"][ib, im, j] = r.roof_displacement_max
                 out["theta_max"][ib, im, j] = r.theta_max
                 out["overturned"][ib, im, j] = r.overturned
