@@ -56,6 +56,7 @@ def borrowed_records(phases, inertia, step, buffers):
                     borrowed(phases.Z_rock))
     inertia = Inertia(borrowed(inertia.mass), borrowed(inertia.damping), borrowed(inertia.lever))
     step = Step(step.h, borrowed(step.E), borrowed(step.C0), borrowed(step.C1), borrowed(step.CC),
+                borrowed(step.accel), borrowed(step.accel_ground), borrowed(step.accel_pivot),
                 borrowed(step.hold), borrowed(step.damping), borrowed(step.band), borrowed(step.nodes),
                 borrowed(step.weights))
     ev, ws = buffers.events, buffers.workspace

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.first_order_hold import propagation_coefficients
-from ..model.hybrid import OUT_POWER, ROCK, Phases
+from ..model.hybrid import OUT_POWER, OUT_THETA_DOT, ROCK, Phases
 from .records import Step
 
 __all__ = ["GAUSS_NODES", "GAUSS_WEIGHTS", "ENERGY_PANEL_ANGLE", "FORM_PANEL_ANGLE", "FORM_NODES",
@@ -63,7 +63,24 @@ def nominal_step(phases: Phases, h: float, energy: bool = True, damping=None) ->
         hold, form, band = work_forms(phases, h, damping)
     else:
         hold, form, band = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros((2, 2, 0), np.int64)
-    return Step(float(h), E, C0, C1, CC, hold, form, band, GAUSS_NODES, GAUSS_WEIGHTS)
+    accel, accel_ground, accel_pivot = theta_acceleration(phases, gam)
+    return Step(float(h), E, C0, C1, CC, accel, accel_ground, accel_pivot, hold, form, band, GAUSS_NODES,
+                GAUSS_WEIGHTS)
+
+
+def theta_acceleration(phases: Phases, gam):
+    """θ̈ in each phase as a functional of the eigen-coordinates y, the ground acceleration
+    and the pivot s: ``θ̈ = Re(a·y) + a_g ü_g + s a_s`` with ``a = o∘λ``, ``a_g = Re(o·β)``,
+    ``a_s = Re(o·γ)`` (o the θ̇ row; ẏ = λ y + β ü_g + s γ). A dense phase's entries are
+    zero (the engine takes its θ̈ from the augmented matrix)."""
+    o = phases.outputs[:, OUT_THETA_DOT, :]
+    accel = np.ascontiguousarray(o * phases.lam)
+    accel_ground = np.einsum("pi,pi->p", o, phases.beta).real.copy()
+    accel_pivot = np.einsum("pi,pi->p", o, gam).real.copy()
+    for p, Z in enumerate((phases.Z_rest, phases.Z_rock)):
+        if Z.shape[0] > 0:
+            accel[p], accel_ground[p], accel_pivot[p] = 0.0, 0.0, 0.0
+    return accel, accel_ground, accel_pivot
 
 
 def work_forms(phases: Phases, h: float, damping):

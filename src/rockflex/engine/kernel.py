@@ -50,8 +50,8 @@ from .resets import come_to_rest, impact, lift_off, overturn, undo_uplift, uplif
 
 __all__ = ["run", "phase_views", "is_nominal", "fast_step", "fast_rest_outputs",
            "fast_rock_outputs", "next_event", "next_uplift", "next_rocking_event", "finish_substep",
-           "handle_event", "update_peaks", "track_reaction", "record_sample", "NOMINAL_RTOL", "STAMP_ULPS",
-           "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
+           "handle_event", "update_peaks", "track_reaction", "pivot_acceleration", "record_sample",
+           "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
 
 NOMINAL_RTOL = 1e-12
 """A step is nominal when its length is the nominal one to this relative tolerance..."""
@@ -148,8 +148,9 @@ def phase_views(phases, step, buf, nk, p):
     gam = phases.gam_rock[:m] if p == ROCK else buf.workspace.zero[:m]
     Z = phases.Z_rock if p == ROCK else phases.Z_rest
     prop = Propagator(phases.lam[p, :m], phases.beta[p, :m], gam, Z)
-    nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m],
-                     phases.mo_rate_row[REST, :m], phases.mo_rate_beta[REST])
+    nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m], step.accel[p, :m],
+                     step.accel_ground[p], step.accel_pivot[p], phases.mo_rate_row[REST, :m],
+                     phases.mo_rate_beta[REST])
     ev = EnergyView(step.hold[p], step.damping[p], step.band[p, :, :2 * m], phases.V[p, nk:, :m])
     return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0)
 
@@ -374,6 +375,16 @@ def track_reaction(peaks, s_thdd, t, lift_accel):
 
 
 @njit(cache=True, forceinline=True)
+def pivot_acceleration(ph, sgn, y, u):
+    """s·θ̈ rocking about s in the state y under ground acceleration u: by the phase's
+    precomputed θ̈ row (one dot product), or from the augmented matrix of a dense phase."""
+    if ph.fastable:
+        nv = ph.nominal
+        return sgn * (dot_re(nv.accel, y) + nv.accel_ground * u) + nv.accel_pivot
+    return sgn * dot_re_rate(ph.rows[OUT_THETA_DOT], ph.prop, sgn, y, u)
+
+
+@njit(cache=True, forceinline=True)
 def record_sample(buf, j, sgn, fast, th1, roof1, vb1, p, ph, lift_accel, t1, u1):
     """Sample j+1 (time t1, ground acceleration u1) reached in phase p: the peaks (from
     the fast step's outputs ``th1, roof1, vb1`` when it came by the fast path, else from
@@ -389,8 +400,7 @@ def record_sample(buf, j, sgn, fast, th1, roof1, vb1, p, ph, lift_accel, t1, u1)
             vb1 = dot_re(rows[OUT_SHEAR], y)
         update_peaks(buf.peaks, th1, roof1, vb1)
         if p == ROCK:
-            track_reaction(buf.peaks, sgn * dot_re_rate(rows[OUT_THETA_DOT], ph.prop, sgn, y, u1), t1,
-                           lift_accel)
+            track_reaction(buf.peaks, pivot_acceleration(ph, sgn, y, u1), t1, lift_accel)
         if j & (FLUSH_INTERVAL - 1) == FLUSH_INTERVAL - 1:
             flush_tiny_parts(y)
     if buf.store:

@@ -76,6 +76,9 @@ class Step(NamedTuple):
     C0: np.ndarray           # (2, m) complex
     C1: np.ndarray           # (2, m) complex
     CC: np.ndarray           # (2, m) complex
+    accel: np.ndarray        # (2, m) complex: θ̈ = Re(accel·y) + accel_ground ü_g + s accel_pivot
+    accel_ground: np.ndarray  # (2,) (coefficients.theta_acceleration; zero in a dense phase)
+    accel_pivot: np.ndarray  # (2,)
     hold: np.ndarray         # (2, 2, 2m+3): the input work is u_0 hold[p, 0]·z + u_1 hold[p, 1]·z
     damping: np.ndarray      # (2, 2m+3, 2m+3): the damping form Q (its coordinate block a doubled triangle)
     band: np.ndarray         # (2, 2, 2m) int64: row r of its coordinate block is read in columns [lo, hi)
@@ -137,6 +140,9 @@ class NominalView(NamedTuple):
     C0: np.ndarray
     C1: np.ndarray
     CC: np.ndarray
+    accel: np.ndarray        # (m',) θ̈ = Re(accel·y) + accel_ground ü_g + s accel_pivot
+    accel_ground: float
+    accel_pivot: float
     mo_rate: np.ndarray      # (m',) the M_o rate row of the rest phase
     mo_rate_beta: float      # its ü_g weight
 
