@@ -56,7 +56,7 @@ from .. import validate
 from ..constants import G
 from ..errors import InputError
 from ..io.records import Record
-from ..model.gravity import elastic_building, with_gravity
+from ..model.gravity import elastic_building, geometric_stiffness, with_gravity
 from ..model.rocking import Foundation, Podium, RockingSystem
 
 __all__ = ["export_opensees", "model_script", "opensees_model", "write_record", "run_model",
@@ -151,22 +151,6 @@ def _rotated_frame_network(matrix: np.ndarray, heights: np.ndarray, extra: np.nd
     return d, _pairs(p)
 
 
-def _p_delta(mass: np.ndarray, heights: np.ndarray) -> np.ndarray:
-    """Geometric stiffness of the gravity loads on the absolute floor displacements:
-    ``−Σ_j (N_j / Δh_j) (x_j − x_{j−1})²``, ``N_j = g Σ_{i≥j} m_i`` (``x_0 = 0``)."""
-    n = mass.size
-    out = np.zeros((n, n))
-    dh = np.diff(np.concatenate([[0.0], heights]))
-    for j in range(n):
-        k = -G * float(mass[j:].sum()) / dh[j]
-        out[j, j] += k
-        if j > 0:
-            out[j - 1, j - 1] += k
-            out[j - 1, j] -= k
-            out[j, j - 1] -= k
-    return out
-
-
 def _option(name: str, value, allowed) -> str:
     if value not in allowed:
         raise InputError(name, f"must be one of {', '.join(allowed)}, got {value!r}")
@@ -215,7 +199,8 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
         gravity = "p-delta" if s.gravity == "p-delta" else "linearized"
     gravity = _option("gravity", gravity, GRAVITY)
     # the rockflex model it matches: modes, c_s and θ_ov under gravity with P-Δ; the links
-    # take the elastic k_s and add the geometric stiffness themselves (_p_delta)
+    # take the elastic k_s and add the geometric stiffness themselves (−k_G on the absolute
+    # floor displacements, model.gravity.geometric_stiffness)
     s = with_gravity(s, "p-delta" if gravity == "p-delta" else "none")
     k_elastic = elastic_building(s.building).stiffness
     damping = _option("damping", damping, DAMPING)
@@ -247,7 +232,7 @@ def opensees_model(system: RockingSystem, *, contact_stiffness: float | None = N
         need = "4 k_c B² > M_θ g H" if is_podium else "2 k_c B² > L_0 g"
         raise InputError("contact_stiffness", f"{kc:.6g} N/m is too soft: the base would be unstable on its "
                          f"springs under gravity (need {need}, k_c > {K_theta / springs_B2:.6g} N/m)")
-    pdelta = _p_delta(m, h) if gravity == "p-delta" else None
+    pdelta = -geometric_stiffness(m, h) if gravity == "p-delta" else None
     if is_podium:
         # u = x + 2H θ ι (the cap moves by −2H θ): the same split with the lever 2H for
         # every floor; the story P-Δ is on the drifts relative to the cap, i.e. on u

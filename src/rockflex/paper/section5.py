@@ -124,6 +124,15 @@ def run_study(params, records: list[Record], *, workers: int | None = None, prog
     """Run every record; returns arrays (record, base, model[full, surrogate], building).
     ``workers``: local processes (default: every core this process may use; one record or
     one worker runs in this process), the executors of :mod:`rockflex.studies.executors`."""
+    return run_records(_Buildings(params), _run_record, records, ("u_max", "theta_max", "overturned"),
+                       workers=workers, progress=progress)
+
+
+def run_records(context, run_record, records: list[Record], quantities, *, workers: int | None = None,
+                progress=None) -> dict:
+    """``run_record(context, (time, accel))`` for every record on the executors of
+    :mod:`rockflex.studies.executors` (§5 and §6); the ``quantities`` of its results
+    stacked on a leading record axis."""
     tasks = [(np.asarray(r.time), np.asarray(r.acceleration)) for r in records]
     results = []
     # the platform's default start method, as §5 always used — on Linux fork, even while
@@ -131,12 +140,12 @@ def run_study(params, records: list[Record], *, workers: int | None = None, prog
     # the engine compiled by the Northridge run (forkserver workers would import and load
     # it again, ~8 s of a quick run)
     backend = get_executor(workers=workers, tasks=len(tasks), start_method=multiprocessing.get_start_method())
-    with backend.open(_Buildings(params), len(tasks)) as session:
-        for _, res in session.results(_run_record, tasks, ordered=True):
+    with backend.open(context, len(tasks)) as session:
+        for _, res in session.results(run_record, tasks, ordered=True):
             results.append(res)
             if progress:
                 progress()
-    return {q: np.stack([r[q] for r in results]) for q in ("u_max", "theta_max", "overturned")}
+    return {q: np.stack([r[q] for r in results]) for q in quantities}
 
 
 def r_squared(x: np.ndarray, y: np.ndarray) -> float:

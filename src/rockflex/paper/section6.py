@@ -17,14 +17,12 @@ show what fewer coordinates buy.
 from __future__ import annotations
 
 import functools
-import multiprocessing
 import time
 from pathlib import Path
 
 import numpy as np
 
 from ..io.records import Record
-from ..studies.executors import get_executor
 from . import section5 as s5
 
 K_MAX = 5
@@ -86,15 +84,8 @@ def _run_record(buildings: _Buildings, args):
 
 def run_study(params, records: list[Record], *, workers: int | None = None, progress=None) -> dict:
     """Every record: arrays (record, base, model, building) and ``seconds`` (record, base, model)."""
-    tasks = [(np.asarray(r.time), np.asarray(r.acceleration)) for r in records]
-    results = []
-    backend = get_executor(workers=workers, tasks=len(tasks), start_method=multiprocessing.get_start_method())
-    with backend.open(_Buildings(params), len(tasks)) as session:
-        for _, res in session.results(_run_record, tasks, ordered=True):
-            results.append(res)
-            if progress:
-                progress()
-    return {q: np.stack([r[q] for r in results]) for q in ("u_max", "theta_max", "overturned", "seconds")}
+    return s5.run_records(_Buildings(params), _run_record, records,
+                          ("u_max", "theta_max", "overturned", "seconds"), workers=workers, progress=progress)
 
 
 def frontier(res: dict, theta_ov: dict) -> dict:

@@ -64,14 +64,21 @@ def assess(spec, out_dir, *, workers=None, scheduler: str | None = None, client=
         sp = assessment_from_dict(spec)
     else:
         sp = load_assessment(spec)
+    out = check_output(out_dir, workers)
+    result = run_assessment(sp, workers=workers, scheduler=scheduler, client=client, progress=progress)
+    files = write_assessment(result, out, figures=figures)
+    return command_summary(result, out, files, time.perf_counter() - t0)
+
+
+def check_output(out_dir, workers) -> Path:
+    """The output folder of a command (an error, before anything runs, if it is a file)
+    and its ``--workers`` checked."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("out", f"not a folder: {out}")
     if workers is not None:
         worker_count(workers)
-    result = run_assessment(sp, workers=workers, scheduler=scheduler, client=client, progress=progress)
-    files = write_assessment(result, out, figures=figures)
-    return command_summary(result, out, files, time.perf_counter() - t0)
+    return out
 
 
 def command_summary(result: Assessment, out: Path, files, seconds: float) -> dict:

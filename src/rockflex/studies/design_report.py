@@ -14,8 +14,8 @@ from ..io.html import Report
 from ..io.output import dumps
 from ..io.workbook import write_csv, write_workbook
 from ..version import __version__
+from .assessment_report import check_output
 from .design import DesignSpec, design_from_dict, load_design, run_design
-from .executors import worker_count
 
 __all__ = ["FILES", "FIGURES", "design", "write_design", "design_tables"]
 
@@ -35,11 +35,7 @@ def design(spec, out_dir, *, workers=None, scheduler: str | None = None, client=
         sp = design_from_dict(spec)
     else:
         sp = load_design(spec)
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError("out", f"not a folder: {out}")
-    if workers is not None:
-        worker_count(workers)
+    out = check_output(out_dir, workers)
     doc = run_design(sp, workers=workers, scheduler=scheduler, client=client, progress=progress)
     doc["rockflex_version"] = __version__
     doc["title"] = sp.assessment.title
