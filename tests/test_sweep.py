@@ -277,3 +277,35 @@ def test_spec_file_errors(tmp_path):
     with pytest.raises(rf.InputError) as exc:
         sw.spec_from_dict({"system": custom, "sweep": {"stories": [2, 3]}, "records": {"names": ["FF01a"]}})
     assert exc.value.field == "sweep.stories"
+
+
+@pytest.mark.parametrize("base, model, overturning", [
+    ("section3-foundation", "surrogate", "free-motion"),
+    ("section3-podium", "full", "free-motion"),
+    ("section3-foundation", "full", "threshold"),
+])
+def test_batched_chunks_equal_unbatched_bit_for_bit(base, model, overturning):
+    """A chunk's analyses on one system run as one compiled batch (simulate.run_records);
+    every field must equal, bit for bit, one run_hybrid call per analysis. The grid holds
+    what takes the batch off its fast path: two record steps (two groups), scales (a factor
+    on the record), runs that overturn at the bound, and free-motion runs that end
+    undecided and need a tail of zero input (run again alone)."""
+    from rockflex.studies.plan import make_plan
+    from rockflex.studies.tasks import compute_chunk
+    recs = [rf.sine_pulse(0.5, 2.0, dt=0.01, duration=4.0), rf.ricker(0.8, 3.0, dt=0.005, duration=5.0),
+            rf.sine_pulse(1.2, 1.5, dt=0.01, duration=3.0)]
+    sweep = {"period": [0.4, 1.0], "scale": [0.3, 1.0, 2.5, 6.0, 25.0]}
+    spec = sw.spec_from_dict({"system": base, "sweep": sweep,
+                              "records": recs, "model": {"kind": model, "overturning": overturning},
+                              "chunk_size": 7})
+    plan = make_plan(spec, "response")
+    records = tuple(spec.records)
+    batched = [compute_chunk(plan, records, c) for c in range(plan.n_chunks)]
+    alone = [compute_chunk(plan, records, c, batched=False) for c in range(plan.n_chunks)]
+    for a, b in zip(batched, alone):
+        assert a.keys() == b.keys()
+        for name in a:
+            assert a[name].dtype == b[name].dtype
+            assert np.array_equal(a[name], b[name], equal_nan=True), name
+    over = np.concatenate([c["overturned"] for c in alone])
+    assert over.any() and not over.all()            # the grid reaches both verdicts

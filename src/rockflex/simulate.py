@@ -12,6 +12,7 @@ import warnings
 import weakref
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -422,9 +423,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     a = np.ascontiguousarray(record.acceleration, dtype=float)
     if scale != 1.0:
         a = a * scale
-    h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
-    if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
-        h0 = float(np.median(np.diff(t)))
+    h0 = nominal_step_length(t)
     theta_bound = overturning_rule.bound(hs, rule)
     lift = contact_model.lift_off_acceleration(hs.system)
     tail, decided_by = 0.0, None
@@ -437,15 +436,13 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     peaks, counts, x_end = buf.peaks, buf.counts, buf.state
     w_in, w_d, loss, w_gross = (float(buf.work[i])
                                 for i in (WORK_INPUT, WORK_DAMPING, WORK_IMPACT_LOSS, WORK_GROSS))
-    reactions = contact_model.reactions(hs.system, float(peaks[PEAK_REACTION]))
-    governing = min(reactions, key=reactions.get)
-    lift_time = float(peaks[PEAK_LIFT_OFF_TIME]) if peaks[PEAK_LIFT_OFF_TIME] >= 0.0 else None
+    reaction_min, governing, lift_time = _lift_off(hs, peaks)
     if warn:
         for msg in notes:
             warnings.warn(msg, NumericalWarning, stacklevel=3)
         if lift_time is not None:
             warnings.warn(f"lift-off: the {governing} contact's reaction fell to "
-                          f"{reactions[governing]:.3g} of its weight (first below zero at t = "
+                          f"{reaction_min:.3g} of its weight (first below zero at t = "
                           f"{lift_time:.4g} s); the model holds the pivot down there", LiftOffWarning,
                           stacklevel=3)
     ys, ph = buf.series, buf.series_pivot
@@ -475,7 +472,100 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
                     energy=energy_terms, warnings=notes, hybrid=hs, record=record, _series=sers,
                     overturning=rule, overturning_bound=theta_bound, overturning_decided_by=decided_by,
                     tail_duration=tail, lifted_off=lift_time is not None, lift_off_time=lift_time,
-                    pivot_reaction_min=reactions[governing], lift_off_contact=governing)
+                    pivot_reaction_min=reaction_min, lift_off_contact=governing)
+
+
+def _lift_off(hs: HybridSystem, peaks) -> tuple[float, str, float | None]:
+    """From a run's peaks: the least contact reaction over its weight, the contact that
+    governs it, and the first time it fell below zero [s] (None: it never did)."""
+    reactions = contact_model.reactions(hs.system, float(peaks[PEAK_REACTION]))
+    governing = min(reactions, key=reactions.get)
+    lift_time = float(peaks[PEAK_LIFT_OFF_TIME]) if peaks[PEAK_LIFT_OFF_TIME] >= 0.0 else None
+    return reactions[governing], governing, lift_time
+
+
+def nominal_step_length(t: np.ndarray) -> float:
+    """The nominal step [s] of a record's times: its mean step when even, else its most
+    common one."""
+    h0 = (t[-1] - t[0]) / (t.size - 1)               # the nominal step of an even record
+    if abs((t[1] - t[0]) - h0) > 1e-9 * h0:          # an uneven one: its most common step
+        h0 = float(np.median(np.diff(t)))
+    return h0
+
+
+class Peaks(NamedTuple):
+    """The peaks and counts of one run without its series or energy (a sweep's unit);
+    the fields of :class:`Response` of the same names."""
+
+    theta_max: float
+    roof_displacement_max: float
+    base_shear_max: float
+    overturned: bool
+    overturning_time: float | None
+    uplifts: int
+    impacts: int
+    warned: bool
+    lifted_off: bool
+    pivot_reaction_min: float
+
+    @classmethod
+    def of(cls, r: Response) -> "Peaks":
+        return cls(r.theta_max, r.roof_displacement_max, r.base_shear_max, r.overturned, r.overturning_time,
+                   r.uplifts, r.impacts, bool(r.warnings), r.lifted_off, r.pivot_reaction_min)
+
+
+def run_records(hs: HybridSystem, records, factors=None, *,
+                overturning: str = overturning_rule.DEFAULT_RULE) -> list[Peaks]:
+    """The :class:`Peaks` of ``records`` (each times its entry of ``factors``, default 1) on
+    one prepared system, in order: what ``[Peaks.of(run_hybrid(hs, r.scaled(f),
+    series=False, energy=False, warn=False)) …]`` gives, bit for bit, at a fraction of its
+    cost (a sweep's path).
+
+    The records of one nominal step run in one compiled call
+    (:func:`rockflex.engine.batch.run_batch`); a run that the free-motion rule leaves
+    undecided at the record's end (it needs a tail of zero input), or that overflows its
+    event slots, is run again alone by :func:`run_hybrid`."""
+    from .engine.batch import OUTCOME_EVENTS, OUTCOME_OVERTURNED, OUTCOME_STATUS, run_batch
+    rule = overturning_rule.check_rule(overturning)
+    factors = [1.0] * len(records) if factors is None else list(factors)
+    results: list = [None] * len(records)
+    groups: dict = {}
+    for i, rec in enumerate(records):
+        t = np.ascontiguousarray(rec.time, dtype=float)
+        groups.setdefault(nominal_step_length(t), []).append(i)
+    phases = hs.kernel_arrays()
+    theta_bound = overturning_rule.bound(hs, rule)
+    contact = contact_record(hs, theta_bound, contact_model.lift_off_acceleration(hs.system))
+    inertia = inertia_record(hs)
+    notes = bool(hs.notes)
+    for h0, members in groups.items():
+        times = [np.ascontiguousarray(records[i].time, dtype=float) for i in members]
+        accels = [np.ascontiguousarray(records[i].acceleration, dtype=float) for i in members]
+        accels = [a * factors[i] if factors[i] != 1.0 else a for a, i in zip(accels, members)]
+        starts = np.cumsum([0] + [t.size for t in times])
+        longest = max(t.size for t in times)
+        buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + longest // 4, False, False)
+        R = len(members)
+        peaks, counts = np.zeros((R, 5)), np.zeros((R, 3), np.int64)
+        states, outcomes, last = np.zeros((R, hs.state_size)), np.zeros((R, 4), np.int64), np.zeros(R)
+        run_batch(np.concatenate(times), np.concatenate(accels), starts, phases, contact, inertia,
+                  step_coefficients(hs, h0, False), buf, peaks, counts, states, outcomes, last)
+        for r, i in enumerate(members):
+            overturned = bool(outcomes[r, OUTCOME_OVERTURNED])
+            decided = overturned or rule == "threshold" or \
+                overturning_rule.free_motion(hs, states[r])[0] == overturning_rule.SAFE
+            if outcomes[r, OUTCOME_STATUS] != Status.OK or not decided:
+                rec = records[i] if factors[i] == 1.0 else records[i].scaled(factors[i])
+                results[i] = Peaks.of(run_hybrid(hs, rec, model="surrogate", series=False, energy=False,
+                                                 warn=False, overturning=rule))
+                continue
+            reaction_min, _, lift_time = _lift_off(hs, peaks[r])
+            results[i] = Peaks(float(peaks[r, PEAK_THETA]), float(peaks[r, PEAK_ROOF]),
+                               float(peaks[r, PEAK_SHEAR]), overturned,
+                               float(last[r]) if overturned and outcomes[r, OUTCOME_EVENTS] > 0 else None,
+                               int(counts[r, COUNT_UPLIFTS]), int(counts[r, COUNT_IMPACTS]), notes,
+                               lift_time is not None, reaction_min)
+    return results
 
 
 def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, out, notes):

@@ -24,6 +24,7 @@ pass level of :func:`pass_level` |θ| never reaches the pass — safe.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -69,14 +70,19 @@ def first_tail(hs: HybridSystem) -> float:
     return max(TAIL_FIRST, 5.0 / math.sqrt(-hs.system.p2))
 
 
+_PASS_LEVELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # HybridSystem → pass_level
+
+
 def pass_level(hs: HybridSystem) -> tuple[float, float]:
     """The mountain pass of the free motion: ``(E*, θ*)`` [J, rad]. Minimized over the
     flexible coordinates, the potential ``½ zᵀKz + M_r|θ|`` is ``M_r|θ| − ½K_eff θ²``
     (``K_eff`` the Schur complement of the flexible block, > 0); its maximum ``E* =
     M_r²/(2K_eff)`` at ``θ* = M_r/K_eff`` is the least energy with which |θ| can pass θ*."""
-    K = hs.K
-    k_eff = -(K[0, 0] - K[0, 1:] @ np.linalg.solve(K[1:, 1:], K[1:, 0])) if K.shape[0] > 1 else -K[0, 0]
-    return hs.resisting_moment**2 / (2.0 * k_eff), hs.resisting_moment / k_eff
+    if hs not in _PASS_LEVELS:        # once per system: a sweep asks it after every run
+        K = hs.K
+        k_eff = -(K[0, 0] - K[0, 1:] @ np.linalg.solve(K[1:, 1:], K[1:, 0])) if K.shape[0] > 1 else -K[0, 0]
+        _PASS_LEVELS[hs] = (hs.resisting_moment**2 / (2.0 * k_eff), hs.resisting_moment / k_eff)
+    return _PASS_LEVELS[hs]
 
 
 def free_motion(hs: HybridSystem, x: np.ndarray) -> tuple[str, int]:

@@ -68,11 +68,17 @@ class Plan:
         return stop - start
 
 
-def default_chunk_size(n: int) -> int:
-    """About a sixty-fourth of the grid, between 32 and 512 analyses (a function of the
-    grid alone, so that a resumed run cuts the same chunks whatever its workers). A
-    2DOF analysis of a far-field record takes ~1.5 ms and writing a chunk file ~15 ms."""
-    return int(min(512, max(32, -(-n // 64))))
+def default_chunk_size(n: int, per_system: int = 1) -> int:
+    """About a sixty-fourth of the grid, between 32 and 512 analyses, rounded up to whole
+    systems when a system's ``per_system`` units are at most twice that (a chunk then builds
+    each of its systems and their step coefficients once and runs all their records in one
+    batch). A function of the grid alone, so that a resumed run cuts the same chunks
+    whatever its workers. A 2DOF analysis of a far-field record takes ~0.5 ms and writing a
+    chunk file ~15 ms."""
+    size = int(min(512, max(32, -(-n // 64))))
+    if 1 < per_system <= 2 * size:
+        size = -(-size // per_system) * per_system
+    return size
 
 
 def make_plan(spec: SweepSpec, kind: str) -> Plan:
@@ -88,7 +94,7 @@ def make_plan(spec: SweepSpec, kind: str) -> Plan:
         options = dict(spec.fragility or {})
         options.pop("method", None)
     n = int(np.prod(shape))
-    chunk = spec.chunk_size or default_chunk_size(n)
+    chunk = spec.chunk_size or default_chunk_size(n, int(np.prod(shape[len(spec.axes):])))
     if kind == "collapse":
         chunk = max(1, -(-chunk // COLLAPSE_CHUNK_DIVISOR))
     return Plan(kind=kind, system=spec.system, axes=spec.axes, model=spec.model, modes=spec.modes,

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.hybrid import HybridSystem
-from ..simulate import LiftOffWarning, model_modes, run_hybrid
+from ..simulate import LiftOffWarning, Peaks, model_modes, run_hybrid, run_records
 from .collapse import collapse_scale
 from .plan import Plan
 from .spec import build_system
@@ -43,9 +43,12 @@ def run_chunk(job: ChunkJob, cid: int) -> dict:
     return compute_chunk(job.plan, job.records, cid)
 
 
-def compute_chunk(plan: Plan, records, cid: int) -> dict:
+def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dict:
     """The results of chunk ``cid`` of a plan: a dict of 1-D arrays over its units (the
-    fields of :func:`fields`). The system is built once per run of units that share it."""
+    fields of :func:`fields`). The system is built once per run of units that share it,
+    and a response plan's analyses on it run as one batch
+    (:func:`~rockflex.simulate.run_records`; ``batched=False``: one
+    :func:`~rockflex.simulate.run_hybrid` call each, the same numbers bit for bit)."""
     start, stop = plan.chunk_range(cid)
     n = stop - start
     ns = len(plan.axes)
@@ -54,17 +57,27 @@ def compute_chunk(plan: Plan, records, cid: int) -> dict:
     sflat = np.ravel_multi_index(idx[:ns], sys_shape) if ns else np.zeros(n, dtype=np.int64)
     load = idx[ns:]
     out = {name: np.zeros(n, dtype=dt) for name, dt in fields(plan).items()}
-    current, hs = -1, None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for j in range(n):
-            si = int(sflat[j])
-            if si != current:
-                hs, current = _hybrid(plan, sys_shape, si), si
+        j = 0
+        while j < n:                                   # a run of units on one system
+            stop_j = j + 1
+            while stop_j < n and sflat[stop_j] == sflat[j]:
+                stop_j += 1
+            hs = _hybrid(plan, sys_shape, int(sflat[j]))
             if plan.kind == "response":
-                _response_unit(plan, records, hs, [int(a[j]) for a in load], out, j)
+                loads = [_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j)]
+                if batched:
+                    peaks = run_records(hs, [records[ri] for ri, _ in loads], [f for _, f in loads],
+                                        overturning=plan.overturning)
+                else:
+                    peaks = [_response_unit(plan, records, hs, ri, f) for ri, f in loads]
+                for u, pk in zip(range(j, stop_j), peaks):
+                    _store_peaks(pk, out, u)
             else:
-                _collapse_unit(plan, records, hs, int(load[0][j]), out, j)
+                for u in range(j, stop_j):
+                    _collapse_unit(plan, records, hs, int(load[0][u]), out, u)
+            j = stop_j
     return out
 
 
@@ -74,9 +87,9 @@ def _hybrid(plan: Plan, sys_shape, si: int) -> HybridSystem:
     return HybridSystem(system, model_modes(system, plan.model, plan.modes))
 
 
-def _response_unit(plan: Plan, records, hs, load, out, j):
-    """One analysis: the record of load index ``load`` (scale, pulse amplitude and period,
-    record), scaled, on ``hs``; peaks into row ``j`` of ``out``."""
+def _response_load(plan: Plan, load) -> tuple[int, float]:
+    """The record index and the factor on it of load index ``load`` (scale, pulse
+    amplitude and period, record)."""
     factor = plan.record_scale
     li = 0
     if plan.scales is not None:
@@ -84,25 +97,26 @@ def _response_unit(plan: Plan, records, hs, load, out, j):
         li += 1
     if plan.pulse is not None:
         factor = factor * plan.pulse["amplitudes"][load[li]]
-        ri = load[li + 2] * len(plan.pulse["periods"]) + load[li + 1]
-    else:
-        ri = load[li]
+        return load[li + 2] * len(plan.pulse["periods"]) + load[li + 1], factor
+    return load[li], factor
+
+
+def _response_unit(plan: Plan, records, hs, ri: int, factor: float) -> Peaks:
+    """One analysis alone: record ``ri`` times ``factor`` on ``hs``."""
     rec = records[ri]
     if factor != 1.0:
         rec = rec.scaled(factor)
     with warnings.catch_warnings():              # lift-off is flagged in the dataset instead
         warnings.simplefilter("ignore", LiftOffWarning)
-        r = run_hybrid(hs, rec, model=plan.model, series=False, energy=False, overturning=plan.overturning)
-    out["theta_max"][j] = r.theta_max
-    out["roof_displacement_max"][j] = r.roof_displacement_max
-    out["base_shear_max"][j] = r.base_shear_max
-    out["overturned"][j] = r.overturned
-    out["overturning_time"][j] = np.nan if r.overturning_time is None else r.overturning_time
-    out["uplifts"][j] = r.uplifts
-    out["impacts"][j] = r.impacts
-    out["warned"][j] = bool(r.warnings)
-    out["lifted_off"][j] = r.lifted_off
-    out["pivot_reaction_min"][j] = r.pivot_reaction_min
+        return Peaks.of(run_hybrid(hs, rec, model=plan.model, series=False, energy=False,
+                                   overturning=plan.overturning))
+
+
+def _store_peaks(pk: Peaks, out: dict, j: int):
+    """One analysis's peaks into row ``j`` of ``out``."""
+    for name in RESPONSE_FIELDS:
+        value = getattr(pk, name)
+        out[name][j] = np.nan if value is None else value
 
 
 def _collapse_unit(plan: Plan, records, hs, ri, out, j):
