@@ -21,10 +21,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
-import shutil
 import statistics
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -37,6 +35,9 @@ import rockflex as rf
 RUN_HYBRID = importlib.import_module("rockflex.simulate").run_hybrid  # the module, not rf.simulate
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import reference_response  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from baseline import load_baseline  # noqa: E402
 
 SYSTEMS = ("section4-foundation", "section4-podium")
 
@@ -90,21 +91,6 @@ def floor_seconds(hs, rec, repeats):
     return interleaved({"floor": lambda: floor_loop(E, C0, C1, y, rec.acceleration)}, repeats)["floor"]
 
 
-def load_baseline(src):
-    """Another rockflex's ``run_hybrid`` and ``HybridSystem``, from a copy of its ``src`` loaded
-    under another package name (its numba cache apart from ours)."""
-    tmp = Path(tempfile.mkdtemp(prefix="rockflex-baseline-"))
-    shutil.copytree(Path(src) / "rockflex", tmp / "rockflex_baseline",
-                    ignore=shutil.ignore_patterns("__pycache__"))
-    pkg = tmp / "rockflex_baseline"
-    spec = importlib.util.spec_from_file_location("rockflex_baseline", pkg / "__init__.py",
-                                                  submodule_search_locations=[str(pkg)])
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["rockflex_baseline"] = mod
-    spec.loader.exec_module(mod)
-    return mod, sys.modules["rockflex_baseline.simulate"].run_hybrid
-
-
 def speed_table(recs, repeats, baseline):
     print(f"{'record':20s} {'system':20s} {'model':9s} {'default/s':>10s} {'off/s':>10s} {'def/off':>8s} "
           f"{'floor/s':>10s} {'off/floor':>9s} {'def/floor':>9s}"
@@ -117,7 +103,8 @@ def speed_table(recs, repeats, baseline):
                 fns = {"default": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=True, energy=True),
                        "off": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=False, energy=False)}
                 if baseline:
-                    mod, base_run = baseline
+                    mod = baseline
+                    base_run = importlib.import_module("rockflex_baseline.simulate").run_hybrid
                     hb = mod.HybridSystem(mod.load_system(name), k)
                     rb = mod.Record(rec.time, rec.acceleration)
                     fns["base"] = lambda hb=hb, rb=rb, f=base_run: f(hb, rb, series=False, energy=False)

@@ -5,6 +5,7 @@
     python benchmarks/sweep.py --cores 1,2,4 --dask
     python benchmarks/sweep.py --model full   # the same sweep with the full 10-story model
     python benchmarks/sweep.py --thirty       # the records as 30 s at dt = 0.01 s (the target's)
+    python benchmarks/sweep.py --thirty --baseline /path/to/other/src   # per-core rate against it
 
 The system is the 10-story shear building of the paper on a rocking foundation (base of
 one floor mass), surrogate model with one mode (2DOF), T_1 from 0.2 to 4 s, h*_1/B from
@@ -15,11 +16,18 @@ row's ("identical") (one-time costs — imports, loading the compiled engine —
 timing, also on the Dask workers). "engine" is the bare loop over ``run_hybrid`` (one HybridSystem per system
 point, no chunks, no files) on one core: the ceiling the sweep machinery is measured
 against.
+
+With ``--baseline SRC`` (the ``src`` of another checkout, e.g. a worktree of an older commit) a
+second table times the 1-core sweep of that rockflex beside ours, both loaded in this process
+and run in turns (``--repeats`` rounds, medians): ours under the default overturning rule and
+under ``threshold`` (the rule of a baseline that predates the free-motion rule), their
+θ_max compared.
 """
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 import tempfile
 import time
 import warnings
@@ -27,20 +35,22 @@ import warnings
 import numpy as np
 
 
-def spec(quick: bool, model: str = "surrogate", thirty: bool = False) -> dict:
+def spec(quick: bool, model: str = "surrogate", thirty: bool = False, rf=None) -> dict:
     n_periods, ratios = (10, [3.0, 11.0]) if quick else (100, [3.0, 5.0, 7.0, 9.0, 11.0])
     return {"system": {"building": {"kind": "shear", "stories": 10, "story_height": 3.0, "story_mass": 1e5,
                                     "damping": 0.05},
                        "base": {"kind": "foundation", "mass": 1e5}},
             "sweep": {"period": {"start": 0.2, "stop": 4.0, "num": n_periods}, "aspect_ratio": ratios},
-            "records": thirty_second_records() if thirty else {"suite": "far-field"},
+            "records": thirty_second_records(rf) if thirty else {"suite": "far-field"},
             "model": {"kind": "surrogate", "modes": 1} if model == "surrogate" else {"kind": "full"}}
 
 
-def thirty_second_records():
+def thirty_second_records(rf=None):
     """The 44 far-field components as the target's records: 30 s at dt = 0.01 s (3,000
-    samples), resampled linearly, zero after a record's end."""
-    import rockflex as rf
+    samples), resampled linearly, zero after a record's end (``rf``: the package whose
+    Record to make, default rockflex)."""
+    if rf is None:
+        import rockflex as rf
     t = np.arange(3000) * 0.01
     return [rf.Record(t, np.interp(t, r.time, r.acceleration, right=0.0), name=r.name)
             for r in rf.suite_records("far-field")]
@@ -78,6 +88,46 @@ def warm():
     return True
 
 
+def baseline_table(args, con):
+    """Our 1-core sweep beside the baseline's, in turns; medians of ``args.repeats`` rounds."""
+    import importlib
+    import statistics
+
+    from baseline import load_baseline
+    from rich.table import Table
+
+    from rockflex.studies import sweep as sw
+    base = load_baseline(args.baseline)
+    base_sw = importlib.import_module("rockflex_baseline.studies.sweep")
+    ours = sw.spec_from_dict(spec(args.quick, args.model, args.thirty))
+    theirs = base_sw.spec_from_dict(spec(args.quick, args.model, args.thirty, rf=base))
+    thr = sw.spec_from_dict(dict(spec(args.quick, args.model, args.thirty),
+                                 model=dict(spec(args.quick, args.model)["model"], overturning="threshold")))
+    runs = {"ours": (sw, ours), "ours, threshold rule": (sw, thr), "baseline": (base_sw, theirs)}
+    times = {k: [] for k in runs}
+    results = {}
+    for i in range(args.repeats + 1):                 # round 0 warms every engine up
+        for k in (list(runs) if i % 2 else list(runs)[::-1]):
+            mod, sp = runs[k]
+            with tempfile.TemporaryDirectory() as out:
+                t0 = time.perf_counter()
+                ds, _ = mod.run_spectrum(sp, out=out, workers=1)
+                if i:
+                    times[k].append(time.perf_counter() - t0)
+            results[k] = ds
+    n = ours.size
+    med = {k: statistics.median(v) for k, v in times.items()}
+    table = Table(title=f"1-core sweep against the baseline {args.baseline}: {n} analyses, medians of "
+                        f"{args.repeats} rounds in turns")
+    for col in ("run", "wall s", "analyses/s", "× baseline", "θ_max = baseline's"):
+        table.add_column(col, justify="right")
+    for k in runs:
+        same = np.array_equal(results[k]["theta_max"].values, results["baseline"]["theta_max"].values)
+        table.add_row(k, f"{med[k]:.2f}", f"{n / med[k]:,.0f}", f"{med['baseline'] / med[k]:.2f}",
+                      "-" if k == "baseline" else ("yes" if same else "no"))
+    con.print(table)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="10 periods x 44 records x 2 aspect ratios")
@@ -89,9 +139,17 @@ def main(argv=None):
                     help="the 2DOF surrogate (default) or the full 10-story model")
     ap.add_argument("--thirty", action="store_true",
                     help="the records resampled to 30 s at dt = 0.01 s (the throughput target's records)")
+    ap.add_argument("--baseline", help="the src folder of another rockflex: its 1-core sweep beside ours")
+    ap.add_argument("--repeats", type=int, default=3, help="rounds of the baseline comparison (default 3)")
+    ap.add_argument("--baseline-only", action="store_true", help="only the baseline comparison")
     args = ap.parse_args(argv)
 
     from rich.console import Console
+    if args.baseline:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        baseline_table(args, Console(width=max(120, Console().width)))
+        if args.baseline_only:
+            return
     from rich.table import Table
 
     from rockflex.studies import sweep as sw

@@ -162,3 +162,28 @@ def test_spec_carries_the_rule():
     assert make_plan(thr, "response").sweep_id != make_plan(default, "response").sweep_id
     with pytest.raises(InputError, match="model.overturning"):
         spec_from_dict(dict(base, model={"kind": "full", "overturning": "never"}))
+
+
+def test_surely_safe_implies_the_free_motion_verdict_safe():
+    """overturning.surely_safe (a sweep's test of many end states at once) may only say
+    True where free_motion says SAFE; over the states of runs that rest, rock and
+    overturn on both bases it must also say True for most of the SAFE ones."""
+    import warnings
+    warnings.simplefilter("ignore")
+    agree = total = 0
+    for name in ("section3-foundation", "section3-podium"):
+        hs = rf.HybridSystem(rf.system_from_dict(rf.preset(name)), 1)
+        states = []
+        pulses = (rf.sine_pulse(0.5, 2.0, dt=0.01, duration=2.0), rf.ricker(0.8, 3.0, dt=0.01, duration=3.0))
+        for scale in (0.2, 1.0, 2.5, 6.0, 15.0):
+            for rec in pulses:
+                r = rf.simulate(hs.system, rec, scale=scale, overturning="threshold", energy=False)
+                states.extend(r._states[1][::7])                  # the state x at samples and events
+        states = np.array(states)
+        sure = ov.surely_safe(hs, states)
+        exact = np.array([ov.free_motion(hs, x)[0] == ov.SAFE for x in states])
+        assert (states[:, 0] == 0.0).any() and (states[:, 0] != 0.0).any()
+        assert not (sure & ~exact).any()
+        agree += int((sure & exact).sum())
+        total += int(exact.sum())
+    assert total > 0 and agree >= 0.8 * total

@@ -550,9 +550,10 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         states, outcomes, last = np.zeros((R, hs.state_size)), np.zeros((R, 4), np.int64), np.zeros(R)
         run_batch(np.concatenate(times), np.concatenate(accels), starts, phases, contact, inertia,
                   step_coefficients(hs, h0, False), buf, peaks, counts, states, outcomes, last)
+        sure = overturning_rule.surely_safe(hs, states) if rule == "free-motion" else np.ones(R, bool)
         for r, i in enumerate(members):
             overturned = bool(outcomes[r, OUTCOME_OVERTURNED])
-            decided = overturned or rule == "threshold" or \
+            decided = overturned or sure[r] or \
                 overturning_rule.free_motion(hs, states[r])[0] == overturning_rule.SAFE
             if outcomes[r, OUTCOME_STATUS] != Status.OK or not decided:
                 rec = records[i] if factors[i] == 1.0 else records[i].scaled(factors[i])

@@ -121,3 +121,32 @@ def free_motion(hs: HybridSystem, x: np.ndarray) -> tuple[str, int]:
     if sign > 0 and s * theta_eq + s * c_u > stable:
         return OVERTURNS, sign
     return UNDECIDED, sign
+
+
+SURE_MARGIN = 1e-9
+"""Relative margin of :func:`surely_safe` below the levels of :func:`free_motion`'s SAFE tests."""
+
+
+def surely_safe(hs: HybridSystem, states: np.ndarray) -> np.ndarray:
+    """(R,) bool over the rows of ``states`` (R, 2(k+1)): the free motion is SAFE by
+    :func:`free_motion`'s own tests, passed with a relative margin :data:`SURE_MARGIN` —
+    the same tests on many end states at once (a sweep's batch), so that a True here is a
+    SAFE there whatever the round-off of the matrix products; a False only means "ask
+    :func:`free_motion`"."""
+    states = np.atleast_2d(states)
+    k, keep = hs.modes, 1.0 - SURE_MARGIN
+    theta = states[:, 0]
+    safe = np.zeros(states.shape[0], bool)
+    if hs.impact == VVEL:
+        e_pass, theta_pass = pass_level(hs)
+        z, zd = states[:, :k + 1], states[:, k + 1:]
+        energy = 0.5 * np.einsum("ri,ij,rj->r", zd, hs.M, zd) + 0.5 * np.einsum("ri,ij,rj->r", z, hs.K, z) \
+            + hs.resisting_moment * np.abs(theta)
+        safe |= (np.abs(theta) < keep * theta_pass) & (energy < keep * e_pass)
+    at_rest = theta == 0.0
+    if at_rest.any():
+        _, V, W, _ = hs.eigen()
+        r = hs.outputs[REST, OUT_MO] @ V[REST]
+        bound = np.abs((states[at_rest] @ W[REST].T) * r).sum(axis=1)
+        safe[at_rest] |= bound < keep * hs.resisting_moment
+    return safe

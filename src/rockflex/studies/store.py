@@ -58,16 +58,31 @@ class ChunkStore:
         return {k: ds[k].values.astype(dt) for k, dt in want.items()}
 
     def write(self, cid: int, data: dict):
-        """Write chunk ``cid`` (NetCDF3: 2.5 ms a chunk, netCDF4/HDF5 ~14 ms)."""
-        import xarray as xr
+        """Write chunk ``cid``: a NetCDF3 file (one variable per field on dim ``index``,
+        booleans as int8 with ``dtype = "bool"`` as xarray writes them), written by scipy's
+        netcdf_file directly — a fraction of a millisecond, where building an xarray Dataset
+        and encoding it took ~20 ms a chunk, as long as a chunk of 2DOF analyses itself."""
+        from scipy.io import netcdf_file
         plan = self.plan
         start, stop = plan.chunk_range(cid)
-        ds = xr.Dataset({k: ("index", v) for k, v in data.items()},
-                        coords={"index": np.arange(start, stop)},
-                        attrs={"sweep_id": plan.sweep_id, "kind": plan.kind, "chunk": cid, "start": start,
-                               "stop": stop, "rockflex_version": __version__})
         with atomic_path(self.path(cid)) as tmp:
-            ds.to_netcdf(tmp, engine="scipy")
+            f = netcdf_file(tmp, "w", version=2)
+            try:
+                for key, value in {"sweep_id": plan.sweep_id, "kind": plan.kind, "chunk": cid, "start": start,
+                                   "stop": stop, "rockflex_version": __version__}.items():
+                    setattr(f, key, value)
+                f.createDimension("index", stop - start)
+                f.createVariable("index", "i4", ("index",))[:] = np.arange(start, stop, dtype=np.int32)
+                for key, value in data.items():
+                    value = np.asarray(value)
+                    if value.dtype == np.bool_:
+                        var = f.createVariable(key, "i1", ("index",))
+                        var[:] = value.astype(np.int8)
+                        var.dtype = "bool"
+                    else:
+                        f.createVariable(key, value.dtype.newbyteorder(">").str, ("index",))[:] = value
+            finally:
+                f.close()
 
     def _open(self, path: Path):
         """The loaded dataset of a chunk file of this sweep, None if unreadable."""
