@@ -571,15 +571,20 @@ def run_records(hs: HybridSystem, records, factors=None, *,
 
 def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, out, notes):
     """The free-motion rule after a run: append zero input (doubling tails) until the free
-    motion is decided (:func:`rockflex.model.overturning.free_motion`). Returns the last
-    run's outputs, the record and times with the tail, its length [s] and what decided an
+    motion is decided (:func:`rockflex.model.overturning.free_motion`). Each piece of tail
+    continues the run from where the last one ended (its state in the phase's eigenbasis
+    and its pivot), so the record is integrated once. Returns the outputs of the whole
+    run, the record and times with the tail, its length [s] and what decided an
     overturning ("free motion", or None: the bound, or not overturned)."""
     tail, decided_by = 0.0, None
     tail_next = overturning_rule.first_tail(hs)
+    parts = [out]
+    done = 0                                             # tail samples appended so far
     for attempt in range(overturning_rule.TAIL_DOUBLINGS + 2):
-        if out[0].overturned:                                # |θ| reached the bound
+        outcome, buf = parts[-1]
+        if outcome.overturned:                           # |θ| reached the bound
             break
-        verdict, sign = overturning_rule.free_motion(hs, out[1].state)
+        verdict, sign = overturning_rule.free_motion(hs, buf.state)
         if verdict == overturning_rule.SAFE:
             break
         if verdict == overturning_rule.OVERTURNS:
@@ -592,27 +597,63 @@ def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, o
             break
         tail = tail_next
         tail_next *= 2.0
-        extra = np.arange(1, int(math.ceil(tail / h0)) + 1) * h0
-        tt = np.concatenate([t, t[-1] + extra])
-        out = _integrate(hs, tt, np.concatenate([a, np.zeros(extra.size)]), h0, series, energy,
-                         theta_bound, lift)
+        total = int(math.ceil(tail / h0))
+        piece_t = t[-1] + np.arange(done, total + 1) * h0    # from the last sample done
+        piece_a = np.zeros(piece_t.size)
+        piece_a[0] = a[-1] if done == 0 else 0.0
+        parts.append(_integrate(hs, piece_t, piece_a, h0, series, energy, theta_bound, lift,
+                                start=(buf.workspace.y, outcome.pivot)))
+        done = total
     if tail > 0.0:
-        record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(extra.size)]),
+        tt = np.concatenate([t, t[-1] + np.arange(1, done + 1) * h0])
+        record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(done)]),
                         name=record.name, event=record.event, station=record.station)
         t = tt
+        out = _joined(parts)
     return out, record, t, tail, decided_by
 
 
-def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_accel):
+def _joined(parts):
+    """One run's outputs from a run and the pieces that continued it (each starting at the
+    last sample of the one before): peaks over all, counts and work summed, the events and
+    series end to end, the last piece's state and outcome."""
+    outcomes, bufs = zip(*parts)
+    first, last = bufs[0], bufs[-1]
+    peaks = np.array([b.peaks for b in bufs])
+    lifted = peaks[:, PEAK_LIFT_OFF_TIME][peaks[:, PEAK_LIFT_OFF_TIME] >= 0.0]
+    joined_peaks = peaks.max(axis=0)
+    joined_peaks[PEAK_REACTION] = peaks[:, PEAK_REACTION].min()
+    joined_peaks[PEAK_LIFT_OFF_TIME] = lifted[0] if lifted.size else -1.0
+    ev = [(b.events, o.n_events) for b, o in zip(bufs, outcomes)]
+    events = type(first.events)(*(np.concatenate([getattr(e, f)[:n] for e, n in ev])
+                                  for f in first.events._fields))
+    n_samples = outcomes[0].n_samples + sum(o.n_samples - 1 for o in outcomes[1:])
+    if first.store:
+        series = np.concatenate([first.series[:outcomes[0].n_samples]]
+                                + [b.series[1:o.n_samples] for o, b in zip(outcomes[1:], bufs[1:])])
+        pivots = np.concatenate([first.series_pivot[:outcomes[0].n_samples]]
+                                + [b.series_pivot[1:o.n_samples] for o, b in zip(outcomes[1:], bufs[1:])])
+    else:
+        series, pivots = first.series, first.series_pivot
+    buf = last._replace(series=series, series_pivot=pivots, events=events, peaks=joined_peaks,
+                        counts=sum(b.counts for b in bufs), work=sum(b.work for b in bufs))
+    return outcomes[-1]._replace(n_events=sum(o.n_events for o in outcomes), n_samples=n_samples), buf
+
+
+def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_accel, start=None):
     """One call of the compiled integrator (repeated with more room for events if they
     overflow): its :class:`~rockflex.engine.records.Outcome` and the
-    :class:`~rockflex.engine.records.Buffers` it filled."""
+    :class:`~rockflex.engine.records.Buffers` it filled; ``start``: ``(y, pivot)`` to continue
+    a run from (its state in the eigenbasis of the phase of ``pivot``), None from rest."""
     phases = hs.kernel_arrays()
     contact, inertia = contact_record(hs, theta_bound, lift_accel), inertia_record(hs)
     step = step_coefficients(hs, h0, energy)
     cap = 1024 + t.size // 4              # events; grown (and the run repeated) if too few
     while True:
         buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy))
+        if start is not None:
+            buf.workspace.y[:] = start[0]
+            buf = buf._replace(start_pivot=float(start[1]))
         out = kernel.run(t, a, phases, contact, inertia, step, buf)
         if out.status == Status.OK:
             return out, buf

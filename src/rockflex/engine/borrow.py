@@ -65,5 +65,5 @@ def borrowed_records(phases, inertia, step, buffers):
                       borrowed(buffers.state), borrowed(buffers.peaks), borrowed(buffers.counts),
                       borrowed(buffers.work),
                       Workspace(borrowed(ws.y), borrowed(ws.ynew), borrowed(ws.work), borrowed(ws.zero),
-                                borrowed(ws.form)))
+                                borrowed(ws.form)), buffers.start_pivot)
     return phases, inertia, step, buffers

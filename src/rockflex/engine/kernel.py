@@ -48,7 +48,7 @@ from .records import (
 )
 from .resets import come_to_rest, impact, lift_off, overturn, undo_uplift, uplift_pivot
 
-__all__ = ["run", "phase_views", "is_nominal", "fast_step", "fast_rest_outputs",
+__all__ = ["run", "phase_views", "is_nominal", "fast_run", "fast_step", "fast_rest_outputs",
            "fast_rock_outputs", "next_event", "next_uplift", "next_rocking_event", "finish_substep",
            "handle_event", "update_peaks", "track_reaction", "pivot_acceleration", "record_sample",
            "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
@@ -87,19 +87,37 @@ def run(time, accel, phases, contact, inertia, step, buffers):
     nk = contact.modes + 1
     W_rock = phases.W[ROCK]
     n_ev = 0
-    mode = Mode(REST, 0.0, False, False, True)
-    # the guarded output and its rate at the start of the step (M_o, Ṁ_o at rest; θ, θ̇ rocking)
-    g_prev = contact.mo_ground * accel[0]
-    r_prev = 0.0
-    if abs(g_prev) > contact.m_r:                      # a record that starts above the threshold
-        n_ev, mode = lift_off(W_rock, buf.events, buf.counts, n_ev, time[0], -np.sign(g_prev), x, y, nk,
-                              mode)
+    s0 = buf.start_pivot
+    mode = Mode(REST if s0 == 0.0 else ROCK, s0, False, False, True)
     p = mode.phase
     ph = phase_views(phases, step, buf, nk, p)
+    # the guarded output and its rate at the start of the step (M_o, Ṁ_o at rest; θ, θ̇ rocking)
+    if p == ROCK:                                      # a run continued while rocking
+        g_prev, r_prev = dot_re(ph.rows[OUT_THETA], y), dot_re(ph.rows[OUT_THETA_DOT], y)
+    else:                                              # from rest, or continued at rest
+        g_prev = dot_re(ph.rows[OUT_MO], y) + contact.mo_ground * accel[0]
+        r_prev = 0.0
+        if time.size > 1 and np.any(y != 0.0):         # continued at rest: Ṁ_o at the start
+            r_prev = (dot_re(ph.nominal.mo_rate, y) + ph.nominal.mo_rate_beta * accel[0]
+                      + contact.mo_ground * (accel[1] - accel[0]) / (time[1] - time[0]))
+        if abs(g_prev) > contact.m_r:                  # a record that starts above the threshold
+            n_ev, mode = lift_off(W_rock, buf.events, buf.counts, n_ev, time[0], -np.sign(g_prev), x, y, nk,
+                                  mode)
+            p = mode.phase
+            ph = phase_views(phases, step, buf, nk, p)
     done = record_sample(buf, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel, time[0],
                          accel[0])
     th1 = roof1 = vb1 = 0.0                            # θ, roof displacement, base shear at the end
-    for j in range(time.size - 1):
+    last = time.size - 1
+    j = 0
+    while j < last:
+        tried = False                                  # the fast path was tried on step j (and refused)
+        if ph.fastable and not mode.fresh:             # as many fast steps in a row as it takes
+            j, mode, g_prev, r_prev, done = fast_run(ph, contact, inertia, step, buf, mode, g_prev, r_prev,
+                                                     time, accel, j, p, done)
+            if j == last:
+                break
+            tried = True
         t0, u0, u1 = time[j], accel[j], accel[j + 1]
         h = time[j + 1] - t0
         slope = (u1 - u0) / h
@@ -110,7 +128,7 @@ def run(time, accel, phases, contact, inertia, step, buffers):
             if mode.phase != p:                        # the phase's views, only when it changes
                 p = mode.phase
                 ph = phase_views(phases, step, buf, nk, p)
-            if tc == 0.0 and nominal and ph.fastable and not mode.fresh:
+            if tc == 0.0 and nominal and ph.fastable and not mode.fresh and not tried:
                 fast, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, inertia, step, buf, mode,
                                                                 g_prev, r_prev, u0, u1, h, slope)
                 if fast:
@@ -133,11 +151,35 @@ def run(time, accel, phases, contact, inertia, step, buffers):
             status, n_ev, mode = handle_event(ph, phases, contact, inertia, step, buf, n_ev, mode, g_ev,
                                               at_event, t_ev, uc, slope, t0 + tc, u0 + slope * tc)
             if status != GO_ON:
-                return Outcome(status, n_ev, done, status == OK)
+                return Outcome(status, n_ev, done, status == OK, mode.pivot)
         done = record_sample(buf, j, mode.pivot, fast, th1, roof1, vb1, p, ph, contact.lift_accel,
                              time[j + 1], u1)
+        j += 1
     to_state(ph.V, y, x)
-    return Outcome(OK, n_ev, done, False)
+    return Outcome(OK, n_ev, done, False, mode.pivot)
+
+
+@njit(cache=True, forceinline=True)
+def fast_run(ph, c, inertia, step, buf, mode, g_prev, r_prev, time, accel, j, p, done):
+    """Steps j, j+1, … of phase p by :func:`fast_step` and :func:`record_sample` while
+    each is nominal and no guard can have fired in it: the loop of the common case, apart
+    from the general path (a loop that small stays in registers). Returns (the first step
+    not taken: refused by the fast path, not nominal, or the record's last sample; the
+    Mode; the guarded output and its rate there; samples done)."""
+    last = time.size - 1
+    while j < last:
+        u0, u1 = accel[j], accel[j + 1]
+        h = time[j + 1] - time[j]
+        if not is_nominal(h, step.h, time[j + 1]):
+            break
+        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0,
+                                                         u1, h, (u1 - u0) / h)
+        if not taken:
+            break
+        g_prev, r_prev = g1, r1
+        done = record_sample(buf, j, mode.pivot, True, th1, roof1, vb1, p, ph, c.lift_accel, time[j + 1], u1)
+        j += 1
+    return j, mode, g_prev, r_prev, done
 
 
 @njit(cache=True, forceinline=True)

@@ -119,7 +119,8 @@ class Buffers(NamedTuple):
     peaks: np.ndarray        # (5,) PEAK_*
     counts: np.ndarray       # (3,) int64, COUNT_*
     work: np.ndarray         # (4,) WORK_* [J]
-    workspace: Workspace
+    workspace: Workspace     # its y is the state the run starts from (zeros: from rest) ...
+    start_pivot: float       # ... in the phase of this pivot (0: at rest; ±1: rocking, a continued run)
 
 
 class Propagator(NamedTuple):
@@ -186,6 +187,7 @@ class Outcome(NamedTuple):
     n_events: int            # events recorded
     n_samples: int           # samples done (all of the record's, unless it overturned)
     overturned: bool
+    pivot: float             # the pivot s at the end (0: at rest), the phase of workspace.y
 
 
 def contact_record(hs: HybridSystem, theta_bound: float | None = None,
@@ -209,4 +211,4 @@ def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: b
     workspace = Workspace(*(np.zeros(m, complex) for _ in range(4)), np.zeros(2 * m))
     kept = samples if store else 1
     return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
-                   np.array([0.0, 0.0, 0.0, 0.0, -1.0]), np.zeros(3, np.int64), np.zeros(4), workspace)
+                   np.array([0.0, 0.0, 0.0, 0.0, -1.0]), np.zeros(3, np.int64), np.zeros(4), workspace, 0.0)
