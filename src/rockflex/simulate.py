@@ -43,9 +43,12 @@ from .model import overturning as overturning_rule
 from .model.gravity import with_gravity
 from .model.ground_motion import Record
 from .model.hybrid import ROCK, HybridSystem
+from .model.residual import ModeAccelerationSystem
 from .model.rocking import RockingSystem
 
-MODELS = ("full", "surrogate")
+MODELS = ("full", "surrogate", "surrogate-ma")
+"""The models: all N modes; k modes (Eq 12 / 23); k modes with the truncated modes' quasi-static
+response recovered in the displacements and base shear (:mod:`rockflex.model.residual`)."""
 
 _STEPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 # HybridSystem → {(h, energy): Step}: the nominal-step coefficients, computed once per
@@ -214,12 +217,24 @@ class Response:
 
     @property
     def story_displacements(self) -> np.ndarray:
-        """(T, N) floor displacements u_s relative to the base [m], rebuilt from the kept modes."""
-        return self.q @ self.hybrid.shapes.T
+        """(T, N) floor displacements u_s relative to the base [m], rebuilt from the kept modes
+        (with ``model="surrogate-ma"`` plus the truncated modes' quasi-static part)."""
+        u = self.q @ self.hybrid.shapes.T
+        return u + self._recovered[:, :-1] if self._recovered is not None else u
 
     @property
     def roof_displacement(self) -> np.ndarray:
-        return self.q @ self.hybrid.roof_row
+        u = self.q @ self.hybrid.roof_row
+        return u + self._recovered[:, -2] if self._recovered is not None else u
+
+    @cached_property
+    def _recovered(self):
+        """(T, N + 1) the truncated modes' quasi-static story displacements and base shear of a
+        :class:`~rockflex.model.residual.ModeAccelerationSystem`, else None."""
+        if not getattr(self.hybrid, "recovers", False):
+            return None
+        times, x, piv, ag = self._states
+        return self.hybrid.recovery(x, ag, piv)
 
     @property
     def modal_base_shears(self) -> np.ndarray:
@@ -228,8 +243,10 @@ class Response:
 
     @property
     def base_shear(self) -> np.ndarray:
-        """(T,) ``V_b = ιᵀ k_s u_s`` [N]."""
-        return self.modal_base_shears.sum(axis=1)
+        """(T,) ``V_b = ιᵀ k_s u_s`` [N] (with ``model="surrogate-ma"`` plus the truncated
+        modes' quasi-static part)."""
+        v = self.modal_base_shears.sum(axis=1)
+        return v + self._recovered[:, -1] if self._recovered is not None else v
 
     @property
     def overturning_moment(self) -> np.ndarray:
@@ -363,7 +380,7 @@ def model_modes(system: RockingSystem, model: str, modes) -> int:
     """The number of modal coordinates kept: all N for ``model="full"``, ``modes`` (default 1)
     for ``"surrogate"``; the one check of ``model``/``modes`` (InputError naming the field)."""
     if model not in MODELS:
-        raise InputError("model", f"unknown model {model!r} (full or surrogate)")
+        raise InputError("model", f"unknown model {model!r} (full, surrogate or surrogate-ma)")
     n = system.building.stories
     if model == "full":
         if modes is not None and system.check_modes(modes) != n:
@@ -382,8 +399,10 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
     ----------
     system : :class:`~rockflex.model.rocking.Foundation` or :class:`~rockflex.model.rocking.Podium`
     record : ground motion (time [s], acceleration [m/s²]), linear between samples
-    model : "full" (all N modes, Eq 3 / Eq 20) or "surrogate" (``modes`` modes, Eq 12 /
-        Eq 23; default 1, the paper's 2DOF)
+    model : "full" (all N modes, Eq 3 / Eq 20), "surrogate" (``modes`` modes, Eq 12 /
+        Eq 23; default 1, the paper's 2DOF) or "surrogate-ma" (the same dynamics, with the
+        truncated modes' quasi-static response added to the displacements and the base
+        shear: :mod:`rockflex.model.residual`)
     modes : retained modes k (1 ≤ k ≤ N)
     scale : factor on the record (≥ 0)
     series : keep the time series (peaks are always kept)
@@ -403,7 +422,8 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
         system = with_gravity(system, gravity)
     if scale != 1.0:
         record = record.scaled(scale)
-    hs = HybridSystem(system, k, rest_velocity=rest_velocity)
+    kind = ModeAccelerationSystem if model == "surrogate-ma" else HybridSystem
+    hs = kind(system, k, rest_velocity=rest_velocity)
     return run_hybrid(hs, record, model=model, series=series, energy=energy, overturning=overturning)
 
 
@@ -428,9 +448,11 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     theta_bound = overturning_rule.bound(hs, rule)
     lift = contact_model.lift_off_acceleration(hs.system)
     tail, decided_by = 0.0, None
-    out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift)
+    recovers = getattr(hs, "recovers", False)     # peaks recomputed from the series (surrogate-ma)
+    keep = series or recovers
+    out = _integrate(hs, t, a, h0, keep, energy, theta_bound, lift)
     if rule == "free-motion":
-        out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, series, energy,
+        out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, keep, energy,
                                                              theta_bound, lift, out, notes)
     outcome, buf = out
     n_ev, done, overturned = outcome.n_events, outcome.n_samples, outcome.overturned
@@ -466,8 +488,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         err = abs(residual) / scale
         energy_terms["gross_input_work"] = w_gross
         energy_terms["residual"] = residual
-    sers = (ys, ph, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], done) if series else None
-    return Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
+    sers = (ys, ph, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], done) if keep else None
+    resp = Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
                     roof_displacement_max=float(peaks[PEAK_ROOF]), base_shear_max=float(peaks[PEAK_SHEAR]),
                     overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[COUNT_UPLIFTS]),
                     impacts=int(counts[COUNT_IMPACTS]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]),
@@ -476,6 +498,24 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
                     overturning=rule, overturning_bound=theta_bound, overturning_decided_by=decided_by,
                     tail_duration=tail, lifted_off=lift_time is not None, lift_off_time=lift_time,
                     pivot_reaction_min=reactions[governing], lift_off_contact=governing)
+    if recovers:
+        _recovered_peaks(resp, scale, series)
+    return resp
+
+
+def _recovered_peaks(resp: Response, scale: float, series: bool) -> None:
+    """The displacement and shear peaks of a surrogate-ma run over the record's samples and
+    the event instants (as the engine's), with the truncated modes' quasi-static part; the
+    series dropped again unless it was asked for. ``scale`` is the run's factor on the record."""
+    if scale != 1.0:        # run_hybrid scaled the acceleration it integrated, not the record
+        resp.record = Record(resp.record.time, np.asarray(resp.record.acceleration) * scale,
+                             name=resp.record.name, event=resp.record.event, station=resp.record.station)
+    resp.roof_displacement_max = float(np.max(np.abs(resp.roof_displacement)))
+    resp.base_shear_max = float(np.max(np.abs(resp.base_shear)))
+    if not series:
+        resp._series = None
+        for name in ("_states", "_recovered"):
+            resp.__dict__.pop(name, None)
 
 
 def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, out, notes):
