@@ -34,6 +34,7 @@ def test_counts_the_rocking_cases_right_and_picks_the_cheapest():
     th[0][:5] = 1.2                               # k = 1: θ off in half the cases
     u[1][:2] = 0.85                               # k = 2: u off in 2 of 10 → 80 % right
     u[2][:1] = 1.11                               # k = 3: 1 of 10 → 90 % right: the cheapest
+    th[-1] = th[0].copy()                         # k = 1 + mode acceleration: k = 1's θ
     res = _res(th, u)
     theta_ov = {b: np.full(nb, 0.1) for b in s5.BASES}        # floor 1e-4 < θ_full = 1e-3
     fr = s6.frontier(res, theta_ov)
@@ -94,3 +95,16 @@ def test_one_record_end_to_end_equals_simulate(tmp_path):
     from rockflex.plotting.frontier import plot_frontier
     path = plot_frontier(fr, tmp_path / "frontier.png", right_fraction=s6.RIGHT_FRACTION, title="test")
     assert path.stat().st_size > 10_000
+
+
+def test_the_mode_acceleration_2dof_is_a_row_of_two_coordinates():
+    """The 2DOF with the mode-acceleration recovery (rockflex.model.residual) is measured on
+    the frontier beside k = 1 … K_MAX, before the full model."""
+    assert ("surrogate-ma", 1) in s6.MODELS and s6.MODELS[-1] == ("full", None)
+    m = len(s6.MODELS) - 1
+    nb = 4
+    res = _res([np.ones(nb)] * m, [np.ones(nb)] * m)
+    fr = s6.frontier(res, {b: np.full(nb, 0.1) for b in s5.BASES})
+    row = next(r for r in fr["foundation"]["models"] if r["model"] == "surrogate-ma")
+    assert row["coordinates"] == 2 and row["label"] == "k = 1 + mode acceleration"
+    assert "k = 1 + mode acceleration" in s6._table(fr)

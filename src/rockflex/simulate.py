@@ -449,6 +449,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     lift = contact_model.lift_off_acceleration(hs.system)
     tail, decided_by = 0.0, None
     recovers = getattr(hs, "recovers", False)     # peaks recomputed from the series (surrogate-ma)
+    record_scale = scale
     keep = series or recovers
     out = _integrate(hs, t, a, h0, keep, energy, theta_bound, lift)
     if rule == "free-motion":
@@ -499,7 +500,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
                     tail_duration=tail, lifted_off=lift_time is not None, lift_off_time=lift_time,
                     pivot_reaction_min=reactions[governing], lift_off_contact=governing)
     if recovers:
-        _recovered_peaks(resp, scale, series)
+        _recovered_peaks(resp, record_scale, series)
     return resp
 
 
@@ -510,12 +511,31 @@ def _recovered_peaks(resp: Response, scale: float, series: bool) -> None:
     if scale != 1.0:        # run_hybrid scaled the acceleration it integrated, not the record
         resp.record = Record(resp.record.time, np.asarray(resp.record.acceleration) * scale,
                              name=resp.record.name, event=resp.record.event, station=resp.record.station)
-    resp.roof_displacement_max = float(np.max(np.abs(resp.roof_displacement)))
-    resp.base_shear_max = float(np.max(np.abs(resp.base_shear)))
+    hs = resp.hybrid
+    ys, phase, ev_t, ev_x, ev_p, done = resp._series
+    V = hs.kernel_arrays().V
+    k, n_out = hs.modes, hs.recovery_rows.shape[1]
+    ag = np.asarray(resp.record.acceleration, float)[:done]
+    ag_ev = np.interp(ev_t, resp.record.time, resp.record.acceleration)
+    for row, name in ((n_out - 2, "roof_displacement_max"), (n_out - 1, "base_shear_max")):
+        kept = hs.roof_row if name == "roof_displacement_max" else hs.shear_row
+        peak = 0.0
+        for p in (0, ROCK):
+            x_row = hs.recovery_rows[p, row].copy()
+            x_row[1:k + 1] += kept
+            sel = (phase[:done] != 0) if p == ROCK else (phase[:done] == 0)
+            if sel.any():       # samples: x = Re(V y), so x_row·x = Re((x_row V)·y)
+                v = (ys[:done][sel] @ (x_row @ V[p])).real + hs.recovery_ground[p, row] * ag[sel] \
+                    + hs.recovery_pivot[p, row] * phase[:done][sel]
+                peak = max(peak, float(np.abs(v).max()))
+            sel = (ev_p != 0) if p == ROCK else (ev_p == 0)
+            if sel.any():
+                v = (ev_x[sel] @ x_row + hs.recovery_ground[p, row] * ag_ev[sel]
+                     + hs.recovery_pivot[p, row] * ev_p[sel])
+                peak = max(peak, float(np.abs(v).max()))
+        setattr(resp, name, peak)
     if not series:
         resp._series = None
-        for name in ("_states", "_recovered"):
-            resp.__dict__.pop(name, None)
 
 
 def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, out, notes):

@@ -33,14 +33,25 @@ cases (docs/surrogate-accuracy.md), and every building here has at least 5 stori
 RIGHT_FRACTION = 0.9
 """A model is "right for 90 % of cases" on a base when at least this fraction of the
 rocking cases is right (a bar, chosen by the question asked)."""
-MODELS = tuple(("surrogate", k) for k in range(1, K_MAX + 1)) + (("full", None),)
-"""(model, k) of every model measured, the full model last."""
+MODELS = tuple(("surrogate", k) for k in range(1, K_MAX + 1)) + (("surrogate-ma", 1), ("full", None))
+"""(model, k) of every model measured, the full model last; ("surrogate-ma", 1) is the 2DOF
+with the truncated modes' quasi-static response recovered (:mod:`rockflex.model.residual`)."""
 QUICK_BUILDINGS = 10
 """Buildings of ``--quick`` (the first of §5's random buildings; the full run: all 100)."""
 
 
 def model_label(model: str, k: int | None) -> str:
+    if model == "surrogate-ma":
+        return f"k = {k} + mode acceleration"
     return "full" if model == "full" else f"k = {k}"
+
+
+def _hybrid(system, model: str, k: int | None):
+    from ..model.hybrid import HybridSystem
+    from ..model.residual import ModeAccelerationSystem
+    if model == "surrogate-ma":
+        return ModeAccelerationSystem(system, k)
+    return HybridSystem(system, system.building.stories if k is None else k)
 
 
 class _Buildings:
@@ -51,8 +62,7 @@ class _Buildings:
 
     @functools.cached_property
     def hybrid(self) -> dict:
-        from ..model.hybrid import HybridSystem
-        return {base: [[HybridSystem(s, s.building.stories if k is None else k) for _, k in MODELS]
+        return {base: [[_hybrid(s, model, k) for model, k in MODELS]
                        for s in systems] for base, systems in s5.random_systems(self.params).items()}
 
 

@@ -7,7 +7,8 @@ from pathlib import Path
 
 __all__ = ["plot_frontier"]
 
-_STYLES = {"surrogate": ("C0", "o", "k fixed-base modes (k = 1: the paper's 2DOF)")}
+_STYLES = {"surrogate": ("C0", "o", "k fixed-base modes (k = 1: the paper's 2DOF)"),
+           "surrogate-ma": ("C3", "s", "2DOF + mode-acceleration recovery")}
 
 
 def plot_frontier(frontier: dict, path: Path, *, right_fraction: float, title: str) -> Path:
@@ -34,7 +35,8 @@ def plot_frontier(frontier: dict, path: Path, *, right_fraction: float, title: s
             x = [r["analyses_per_second"] for r in sel]
             ax.plot(x, [100 * r["right"] for r in sel], color=color, marker=marker, label=label)
             ax.plot(x, [100 * r["theta_within_10pct"] for r in sel], color=color, ls=":", lw=0.8,
-                    label="θ_max alone within ±10 %")
+                    marker="." if len(sel) == 1 else None,
+                    label="θ_max alone within ±10 %" if model == "surrogate" else None)
             for r in sel:
                 ax.annotate(str(r["modes"]), (r["analyses_per_second"], 100 * r["right"]), fontsize=7,
                             xytext=(3, -9), textcoords="offset points", color=color)
