@@ -20,7 +20,7 @@ from .constants import G
 from .display import html_table
 from .engine import kernel
 from .engine.coefficients import nominal_step
-from .engine.events import EVENT_NAMES, Status
+from .engine.events import EVENT_NAMES, OK, Status
 from .engine.records import (
     COUNT_IMPACTS,
     COUNT_UPLIFTS,
@@ -33,6 +33,7 @@ from .engine.records import (
     WORK_GROSS,
     WORK_IMPACT_LOSS,
     WORK_INPUT,
+    Outcome,
     Step,
     contact_record,
     empty_buffers,
@@ -430,7 +431,7 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
 
 def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", series: bool = True,
                energy: bool = True, scale: float = 1.0, warn: bool = True,
-               overturning: str = overturning_rule.DEFAULT_RULE) -> Response:
+               overturning: str = overturning_rule.DEFAULT_RULE, first=None) -> Response:
     """Run the integrator on a prepared :class:`HybridSystem` (sweeps reuse one).
 
     ``scale`` multiplies the record's acceleration (not validated here: sweeps pass
@@ -450,7 +451,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     recovers = getattr(hs, "recovers", False)     # peaks recomputed from the series (surrogate-ma)
     record_scale = scale
     keep = series or recovers
-    out = _integrate(hs, t, a, h0, keep, energy, theta_bound, lift)
+    # ``first``: the record's run already made (a sweep's batch, continued here by its tail)
+    out = _integrate(hs, t, a, h0, keep, energy, theta_bound, lift) if first is None else first
     if rule == "free-motion":
         out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, keep, energy,
                                                              theta_bound, lift, out, notes)
@@ -583,7 +585,15 @@ def run_records(hs: HybridSystem, records, factors=None, *,
     (:func:`rockflex.engine.batch.run_batch`); a run that the free-motion rule leaves
     undecided at the record's end (it needs a tail of zero input), or that overflows its
     event slots, is run again alone by :func:`run_hybrid`."""
-    from .engine.batch import OUTCOME_EVENTS, OUTCOME_OVERTURNED, OUTCOME_STATUS, run_batch
+    from .engine.batch import (
+        OUTCOME_EVENTS,
+        OUTCOME_FIELDS,
+        OUTCOME_OVERTURNED,
+        OUTCOME_PIVOT,
+        OUTCOME_SAMPLES,
+        OUTCOME_STATUS,
+        run_batch,
+    )
     rule = overturning_rule.check_rule(overturning)
     factors = [1.0] * len(records) if factors is None else list(factors)
     if getattr(hs, "recovers", False):       # surrogate-ma: its peaks come from the series
@@ -609,18 +619,23 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + longest // 4, False, False)
         R = len(members)
         peaks, counts = np.zeros((R, 5)), np.zeros((R, 3), np.int64)
-        states, outcomes, last = np.zeros((R, hs.state_size)), np.zeros((R, 4), np.int64), np.zeros(R)
+        states, ends = np.zeros((R, hs.state_size)), np.zeros((R, phases.lam.shape[1]), complex)
+        outcomes, last = np.zeros((R, OUTCOME_FIELDS), np.int64), np.zeros(R)
         run_batch(np.concatenate(times), np.concatenate(accels), starts, phases, contact, inertia,
-                  step_coefficients(hs, h0, False), buf, peaks, counts, states, outcomes, last)
+                  step_coefficients(hs, h0, False), buf, peaks, counts, states, ends, outcomes, last)
         sure = overturning_rule.surely_safe(hs, states) if rule == "free-motion" else np.ones(R, bool)
         for r, i in enumerate(members):
             overturned = bool(outcomes[r, OUTCOME_OVERTURNED])
             decided = overturned or sure[r] or \
                 overturning_rule.free_motion(hs, states[r])[0] == overturning_rule.SAFE
-            if outcomes[r, OUTCOME_STATUS] != Status.OK or not decided:
+            if outcomes[r, OUTCOME_STATUS] != OK or not decided:
                 rec = records[i] if factors[i] == 1.0 else records[i].scaled(factors[i])
+                first = None                  # undecided: the tail continues the batch's run
+                if outcomes[r, OUTCOME_STATUS] == OK:
+                    first = _batch_run(buf, peaks[r], counts[r], states[r], ends[r],
+                                       int(outcomes[r, OUTCOME_SAMPLES]), float(outcomes[r, OUTCOME_PIVOT]))
                 results[i] = Peaks.of(run_hybrid(hs, rec, model="surrogate", series=False, energy=False,
-                                                 warn=False, overturning=rule))
+                                                 warn=False, overturning=rule, first=first))
                 continue
             reaction_min, _, lift_time = _lift_off(hs, peaks[r])
             results[i] = Peaks(float(peaks[r, PEAK_THETA]), float(peaks[r, PEAK_ROOF]),
@@ -629,6 +644,16 @@ def run_records(hs: HybridSystem, records, factors=None, *,
                                int(counts[r, COUNT_UPLIFTS]), int(counts[r, COUNT_IMPACTS]), notes,
                                lift_time is not None, reaction_min)
     return results
+
+
+def _batch_run(buf, peaks, counts, state, end, samples, pivot):
+    """A batch's run of a record that did not overturn as :func:`_integrate` returns one
+    (its events dropped: a batch keeps none), to be continued by a tail."""
+    ws = buf.workspace._replace(y=end.copy(), ynew=np.zeros_like(end))
+    events = type(buf.events)(*(np.zeros((0,) + f.shape[1:], f.dtype) for f in buf.events))
+    run = buf._replace(events=events, state=state.copy(), peaks=peaks.copy(), counts=counts.copy(),
+                       work=np.zeros_like(buf.work), workspace=ws)
+    return Outcome(OK, 0, samples, False, pivot), run
 
 
 def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, out, notes):

@@ -18,11 +18,11 @@ from .kernel import run
 from .records import PEAK_LIFT_OFF_TIME
 
 __all__ = ["run_batch", "reset_buffers", "OUTCOME_STATUS", "OUTCOME_EVENTS", "OUTCOME_SAMPLES",
-           "OUTCOME_OVERTURNED", "OUTCOME_FIELDS"]
+           "OUTCOME_OVERTURNED", "OUTCOME_PIVOT", "OUTCOME_FIELDS"]
 
 # the columns of run_batch's ``outcomes`` (int64): the Outcome of each record's run
-OUTCOME_STATUS, OUTCOME_EVENTS, OUTCOME_SAMPLES, OUTCOME_OVERTURNED = 0, 1, 2, 3
-OUTCOME_FIELDS = 4
+OUTCOME_STATUS, OUTCOME_EVENTS, OUTCOME_SAMPLES, OUTCOME_OVERTURNED, OUTCOME_PIVOT = 0, 1, 2, 3, 4
+OUTCOME_FIELDS = 5
 
 
 @njit(cache=True)
@@ -50,13 +50,14 @@ def reset_buffers(buf, n_events):
 
 
 @njit(cache=True)
-def run_batch(time, accel, starts, phases, contact, inertia, step, buffers, peaks, counts, states,
+def run_batch(time, accel, starts, phases, contact, inertia, step, buffers, peaks, counts, states, ends,
               outcomes, last_event):
     """Integrate records r = 0 … R−1, samples ``starts[r]:starts[r+1]`` of ``time`` and
     ``accel`` (every record of step ``step.h``), each from rest in freshly zeroed ``buffers``
-    (``store`` off). Row r of ``peaks`` (R, 5), ``counts`` (R, 3), ``states`` (R, n),
-    ``outcomes`` (R, OUTCOME_FIELDS) and ``last_event`` (R,) [s] receives that run's
-    results; a run that ran out of event slots has status EVENTS_FULL in its row (run it
+    (``store`` off). Row r of ``peaks`` (R, 5), ``counts`` (R, 3), ``states`` (R, n), ``ends``
+    (R, m) (the final state in the eigenbasis of the final pivot's phase, from which a run
+    can be continued), ``outcomes`` (R, OUTCOME_FIELDS) and ``last_event`` (R,) [s] receives
+    that run's results; a run that ran out of event slots has status EVENTS_FULL in its row (run it
     alone with more room)."""
     n_ev = buffers.events.time.size
     for r in range(starts.size - 1):
@@ -67,10 +68,12 @@ def run_batch(time, accel, starts, phases, contact, inertia, step, buffers, peak
         peaks[r, :] = buffers.peaks
         counts[r, :] = buffers.counts
         states[r, :] = buffers.state
+        ends[r, :] = buffers.workspace.y
         outcomes[r, OUTCOME_STATUS] = out.status
         outcomes[r, OUTCOME_EVENTS] = out.n_events
         outcomes[r, OUTCOME_SAMPLES] = out.n_samples
         outcomes[r, OUTCOME_OVERTURNED] = out.overturned
+        outcomes[r, OUTCOME_PIVOT] = int(out.pivot)
         last_event[r] = buffers.events.time[n_ev - 1] if n_ev > 0 else 0.0
         if out.status != 0:
             n_ev = buffers.events.time.size
