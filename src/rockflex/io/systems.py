@@ -33,6 +33,7 @@ the field. Named presets (:data:`PRESETS`) reproduce the paper's setups.
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import tomllib
 from pathlib import Path
@@ -111,10 +112,12 @@ def building_from_dict(data: dict) -> Building:
                 raise InputError(f"building.{key}", "missing")
         if kind != "frame" and "beam_column_ratio" in data:
             raise InputError("building.beam_column_ratio", f"only for kind 'frame', not {kind!r}")
-        return uniform_building(kind, data["stories"], _period(data["period"]),
-                                story_height=data.get("story_height", 3.0),
-                                story_mass=data.get("story_mass", 1.0e5), damping=damping,
-                                beam_column_ratio=data.get("beam_column_ratio"))
+        args = (kind, data["stories"], _period(data["period"]), data.get("story_height", 3.0),
+                data.get("story_mass", 1.0e5), damping, data.get("beam_column_ratio"))
+        try:
+            return _uniform_building(*args)
+        except TypeError:                     # an unhashable value: built (and checked) uncached
+            return _uniform_building.__wrapped__(*args)
     if kind == "custom":
         check_keys(data, _CUSTOM_KEYS, "building")
         for key in ("mass", "stiffness", "heights"):
@@ -124,6 +127,15 @@ def building_from_dict(data: dict) -> Building:
         b = Building(data["mass"], data["stiffness"], data["heights"], damping, "custom")
         return b.with_period(_period(data["period"])) if "period" in data else b
     raise InputError("building.kind", f"unknown kind {kind!r} (shear, flexural, frame or custom)")
+
+
+@functools.lru_cache(maxsize=64)
+def _uniform_building(kind, stories, period, story_height, story_mass, damping, beam_column_ratio):
+    """:func:`~rockflex.model.buildings.uniform_building`, once per set of values: a sweep
+    over base parameters builds one building (and its modes) for all of them (a Building
+    is frozen)."""
+    return uniform_building(kind, stories, period, story_height=story_height, story_mass=story_mass,
+                            damping=damping, beam_column_ratio=beam_column_ratio)
 
 
 def _period(value) -> float:
