@@ -575,16 +575,16 @@ class Peaks(NamedTuple):
 
 
 def run_records(hs: HybridSystem, records, factors=None, *,
-                overturning: str = overturning_rule.DEFAULT_RULE) -> list[Peaks]:
-    """The :class:`Peaks` of ``records`` (each times its entry of ``factors``, default 1) on
-    one prepared system, in order: what ``[Peaks.of(run_hybrid(hs, r.scaled(f),
-    series=False, energy=False, warn=False)) …]`` gives, bit for bit, at a fraction of its
-    cost (a sweep's path).
+                overturning: str = overturning_rule.DEFAULT_RULE) -> dict[str, np.ndarray]:
+    """The peaks of ``records`` (each times its entry of ``factors``, default 1) on one
+    prepared system: ``{field of Peaks: (R,) array}`` (``overturning_time`` NaN where None),
+    what ``Peaks.of(run_hybrid(hs, r.scaled(f), series=False, energy=False, warn=False))``
+    gives record by record, bit for bit, at a fraction of its cost (a sweep's path).
 
     The records of one nominal step run in one compiled call
     (:func:`rockflex.engine.batch.run_batch`); a run that the free-motion rule leaves
-    undecided at the record's end (it needs a tail of zero input), or that overflows its
-    event slots, is run again alone by :func:`run_hybrid`."""
+    undecided at the record's end is continued from there by its tail of zero input, and
+    one that overflows its event slots is run again alone, by :func:`run_hybrid`."""
     from .engine.batch import (
         OUTCOME_EVENTS,
         OUTCOME_FIELDS,
@@ -595,55 +595,71 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         run_batch,
     )
     rule = overturning_rule.check_rule(overturning)
-    factors = [1.0] * len(records) if factors is None else list(factors)
-    if getattr(hs, "recovers", False):       # surrogate-ma: its peaks come from the series
-        return [Peaks.of(run_hybrid(hs, r if f == 1.0 else r.scaled(f), model="surrogate-ma", series=False,
-                                    energy=False, warn=False, overturning=rule))
-                for r, f in zip(records, factors)]
-    results: list = [None] * len(records)
+    R_all = len(records)
+    factors = np.ones(R_all) if factors is None else np.asarray(factors, dtype=float)
+    out = {name: np.zeros(R_all, dtype=dtype) for name, dtype in PEAK_FIELDS.items()}
+    alone = []                                      # (index, first part or None): run by run_hybrid
+    if getattr(hs, "recovers", False):              # surrogate-ma: its peaks come from the series
+        alone = [(i, None) for i in range(R_all)]
     groups: dict = {}
-    for i, rec in enumerate(records):
-        t = np.ascontiguousarray(rec.time, dtype=float)
-        groups.setdefault(nominal_step_length(t), []).append(i)
+    for i, rec in enumerate(records if not alone else ()):
+        groups.setdefault(nominal_step_length(np.asarray(rec.time, dtype=float)), []).append(i)
     phases = hs.kernel_arrays()
     theta_bound = overturning_rule.bound(hs, rule)
     contact = contact_record(hs, theta_bound, contact_model.lift_off_acceleration(hs.system))
     inertia = inertia_record(hs)
-    notes = bool(hs.notes)
+    levers = np.array(list(contact_model.contact_levers(hs.system).values()))
     for h0, members in groups.items():
         times = [np.ascontiguousarray(records[i].time, dtype=float) for i in members]
         accels = [np.ascontiguousarray(records[i].acceleration, dtype=float) for i in members]
         accels = [a * factors[i] if factors[i] != 1.0 else a for a, i in zip(accels, members)]
         starts = np.cumsum([0] + [t.size for t in times])
-        longest = max(t.size for t in times)
-        buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + longest // 4, False, False)
+        buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + max(t.size for t in times) // 4,
+                            False, False)
         R = len(members)
         peaks, counts = np.zeros((R, 5)), np.zeros((R, 3), np.int64)
         states, ends = np.zeros((R, hs.state_size)), np.zeros((R, phases.lam.shape[1]), complex)
         outcomes, last = np.zeros((R, OUTCOME_FIELDS), np.int64), np.zeros(R)
         run_batch(np.concatenate(times), np.concatenate(accels), starts, phases, contact, inertia,
                   step_coefficients(hs, h0, False), buf, peaks, counts, states, ends, outcomes, last)
-        sure = overturning_rule.surely_safe(hs, states) if rule == "free-motion" else np.ones(R, bool)
-        for r, i in enumerate(members):
-            overturned = bool(outcomes[r, OUTCOME_OVERTURNED])
-            decided = overturned or sure[r] or \
-                overturning_rule.free_motion(hs, states[r])[0] == overturning_rule.SAFE
-            if outcomes[r, OUTCOME_STATUS] != OK or not decided:
-                rec = records[i] if factors[i] == 1.0 else records[i].scaled(factors[i])
-                first = None                  # undecided: the tail continues the batch's run
-                if outcomes[r, OUTCOME_STATUS] == OK:
-                    first = _batch_run(buf, peaks[r], counts[r], states[r], ends[r],
-                                       int(outcomes[r, OUTCOME_SAMPLES]), float(outcomes[r, OUTCOME_PIVOT]))
-                results[i] = Peaks.of(run_hybrid(hs, rec, model="surrogate", series=False, energy=False,
-                                                 warn=False, overturning=rule, first=first))
-                continue
-            reaction_min, _, lift_time = _lift_off(hs, peaks[r])
-            results[i] = Peaks(float(peaks[r, PEAK_THETA]), float(peaks[r, PEAK_ROOF]),
-                               float(peaks[r, PEAK_SHEAR]), overturned,
-                               float(last[r]) if overturned and outcomes[r, OUTCOME_EVENTS] > 0 else None,
-                               int(counts[r, COUNT_UPLIFTS]), int(counts[r, COUNT_IMPACTS]), notes,
-                               lift_time is not None, reaction_min)
-    return results
+        idx = np.asarray(members)
+        overturned = outcomes[:, OUTCOME_OVERTURNED] != 0
+        out["theta_max"][idx] = peaks[:, PEAK_THETA]
+        out["roof_displacement_max"][idx] = peaks[:, PEAK_ROOF]
+        out["base_shear_max"][idx] = peaks[:, PEAK_SHEAR]
+        out["overturned"][idx] = overturned
+        out["overturning_time"][idx] = np.where(overturned & (outcomes[:, OUTCOME_EVENTS] > 0), last, np.nan)
+        out["uplifts"][idx] = counts[:, COUNT_UPLIFTS]
+        out["impacts"][idx] = counts[:, COUNT_IMPACTS]
+        out["warned"][idx] = bool(hs.notes)
+        out["lifted_off"][idx] = peaks[:, PEAK_LIFT_OFF_TIME] >= 0.0
+        # each contact's reaction over its weight, 1 + L s·θ̈/g (model.contact.reactions), the least
+        reactions = 1.0 + levers[None, :] * peaks[:, PEAK_REACTION, None] / G
+        out["pivot_reaction_min"][idx] = reactions.min(axis=1)
+        decided = overturned | (overturning_rule.surely_safe(hs, states) if rule == "free-motion" else True)
+        for r in np.flatnonzero(~decided | (outcomes[:, OUTCOME_STATUS] != OK)):
+            if outcomes[r, OUTCOME_STATUS] != OK:
+                alone.append((members[r], None))
+            elif overturning_rule.free_motion(hs, states[r])[0] != overturning_rule.SAFE:
+                alone.append((members[r], _batch_run(buf, peaks[r], counts[r], states[r], ends[r],
+                                                     int(outcomes[r, OUTCOME_SAMPLES]),
+                                                     float(outcomes[r, OUTCOME_PIVOT]))))
+    for i, first in alone:                          # undecided runs, with their tails; overflows
+        rec = records[i] if factors[i] == 1.0 else records[i].scaled(factors[i])
+        pk = Peaks.of(run_hybrid(hs, rec, series=False, energy=False, warn=False, overturning=rule,
+                                 first=first))
+        for name in PEAK_FIELDS:
+            value = getattr(pk, name)
+            out[name][i] = np.nan if value is None else value
+    return out
+
+
+PEAK_FIELDS = {"theta_max": np.float64, "roof_displacement_max": np.float64, "base_shear_max": np.float64,
+               "overturned": np.bool_, "overturning_time": np.float64, "uplifts": np.int32,
+               "impacts": np.int32, "warned": np.bool_, "lifted_off": np.bool_,
+               "pivot_reaction_min": np.float64}
+"""The fields of :class:`Peaks` and the dtypes :func:`run_records` gives them (a sweep's
+per-analysis results)."""
 
 
 def _batch_run(buf, peaks, counts, state, end, samples, pivot):

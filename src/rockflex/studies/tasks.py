@@ -8,17 +8,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.hybrid import HybridSystem
-from ..simulate import LiftOffWarning, Peaks, model_modes, run_hybrid, run_records
+from ..simulate import PEAK_FIELDS, LiftOffWarning, Peaks, model_modes, run_hybrid, run_records
 from .collapse import collapse_scale
 from .plan import Plan
 from .spec import build_system
 
 __all__ = ["RESPONSE_FIELDS", "COLLAPSE_FIELDS", "fields", "ChunkJob", "compute_chunk", "run_chunk"]
 
-RESPONSE_FIELDS = {"theta_max": np.float64, "roof_displacement_max": np.float64, "base_shear_max": np.float64,
-                   "overturned": np.bool_, "overturning_time": np.float64, "uplifts": np.int32,
-                   "impacts": np.int32, "warned": np.bool_, "lifted_off": np.bool_,
-                   "pivot_reaction_min": np.float64}
+RESPONSE_FIELDS = PEAK_FIELDS
 """Per analysis of a ``response`` plan: name → dtype."""
 COLLAPSE_FIELDS = {"collapse_scale": np.float64, "lower_scale": np.float64, "censored": np.bool_,
                    "runs": np.int32, "lifted_off": np.bool_}
@@ -70,10 +67,11 @@ def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dic
                 if batched:
                     peaks = run_records(hs, [records[ri] for ri, _ in loads], [f for _, f in loads],
                                         overturning=plan.overturning)
+                    for name in RESPONSE_FIELDS:
+                        out[name][j:stop_j] = peaks[name]
                 else:
-                    peaks = [_response_unit(plan, records, hs, ri, f) for ri, f in loads]
-                for u, pk in zip(range(j, stop_j), peaks):
-                    _store_peaks(pk, out, u)
+                    for u, (ri, f) in zip(range(j, stop_j), loads):
+                        _store_peaks(_response_unit(plan, records, hs, ri, f), out, u)
             else:
                 for u in range(j, stop_j):
                     _collapse_unit(plan, records, hs, int(load[0][u]), out, u)
