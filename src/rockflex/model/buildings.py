@@ -18,10 +18,10 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import scipy.linalg
 
 from .. import validate
 from ..errors import InputError
+from .linalg import eigh_diagonal_mass
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ def modal_properties(mass: np.ndarray, stiffness: np.ndarray, heights: np.ndarra
     k = np.asarray(stiffness, dtype=float)
     h = np.asarray(heights, dtype=float)
     if shapes is None:
-        omega2, shapes = scipy.linalg.eigh(k, np.diag(m))
+        omega2, shapes = eigh_diagonal_mass(k, m)
     else:
         shapes = np.asarray(shapes, dtype=float)
         omega2 = np.einsum("in,ij,jn->n", shapes, k, shapes) / np.einsum("in,i,in->n", shapes, m, shapes)

@@ -1,6 +1,7 @@
 """The one exact first-order hold: a linear time-invariant system ``ẋ = A x + b u`` over a
-step ``h`` with the input ``u`` linear between the step's ends (numpy/scipy; used by the
-integrator's coefficients, the SDOF spectra and the paper's SDOF comparisons).
+step ``h`` with the input ``u`` linear between the step's ends (numpy; scipy's ``expm`` only
+in the near-critical fallback; used by the integrator's coefficients, the SDOF spectra and
+the paper's SDOF comparisons).
 
 Algorithm. With ``u(τ) = u_0 + (u_1 − u_0) τ/h`` the exact solution is::
 
@@ -20,7 +21,6 @@ import functools
 import math
 
 import numpy as np
-import scipy.linalg
 
 __all__ = ["TINY", "phi12", "propagation_coefficients", "flush_tiny", "augmented_exponential",
            "sdof_step", "PHI_SERIES_RADIUS"]
@@ -84,6 +84,8 @@ def augmented_exponential(A, b, h):
     A : (n, n); b : (n,); h : step [s]. Returns ``(Ad, g_hold, g_ramp)``, shapes (n, n),
     (n,), (n,): the blocks of ``expm([[A h, b h, 0], [0, 0, 1], [0, 0, 0]])``.
     """
+    import scipy.linalg  # here: a simulation never needs it (start-up)
+
     A = np.asarray(A, dtype=float)
     n = A.shape[0]
     M = np.zeros((n + 2, n + 2))

@@ -31,10 +31,10 @@ from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
-import scipy.linalg
 
 from ..errors import InputError
 from .gravity import elastic_building
+from .linalg import balance_scaling
 from .rocking import Podium, RockingSystem
 
 __all__ = ["Phase", "REST", "ROCK", "ImpactRule", "VVEL", "RESTITUTION", "OutputRow", "OUT_THETA",
@@ -220,8 +220,8 @@ class HybridSystem:
         of one size; ``cond`` is the condition number of the balanced eigenbasis, the
         one that bounds the round-off of the x ↔ y conversions at events. The rest phase
         (θ block zero, one 2×2 block per mode, ``T = diag(1, 1/ω_n, 1, 1)``) is
-        decomposed analytically; the rocking phase by LAPACK after
-        ``scipy.linalg.matrix_balance``.
+        decomposed analytically; the rocking phase by LAPACK after balancing
+        (:func:`~rockflex.model.linalg.balance_scaling`: LAPACK's, without permutations).
         """
         if self._eigen is None:
             n, k = self.state_size, self.modes
@@ -241,7 +241,7 @@ class HybridSystem:
                 T[REST, i] = 1.0 / w                        # x̃ = (ω D, Ḋ)
                 Vb[REST, i, i], Vb[REST, k + 1 + i, i] = w, l1
                 Vb[REST, i, k + 1 + i], Vb[REST, k + 1 + i, k + 1 + i] = w, l2
-            Ab, (t_scale, _) = scipy.linalg.matrix_balance(self.A[ROCK], permute=False, separate=True)
+            Ab, t_scale = balance_scaling(self.A[ROCK])
             lr, Vr = np.linalg.eig(Ab)
             lam[ROCK], Vb[ROCK], T[ROCK] = lr, Vr, t_scale
             V = np.empty_like(Vb)

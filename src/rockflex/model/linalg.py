@@ -1,0 +1,86 @@
+"""The two dense eigen-solvers of the model, on numpy alone: the fixed-base modes
+(``k φ = ω² m φ`` with a diagonal mass) and the balancing of a phase matrix before its
+eigen-decomposition. They are the steps of the LAPACK drivers ``scipy.linalg`` calls
+(``eigh(k, diag(m))``: xSYGVD; ``matrix_balance(A, permute=False)``: xGEBAL, job 'S'), done
+in the same order so that, on one LAPACK, they give the same bits; written here so that
+a simulation does not import scipy (a third of its start-up).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["eigh_diagonal_mass", "balance_scaling", "BALANCE_RADIX", "BALANCE_FACTOR"]
+
+BALANCE_RADIX = 2.0
+"""The balancing scales by powers of this (exact in binary floating point)."""
+BALANCE_FACTOR = 0.95
+"""A row and column are rescaled only when that lowers their combined norm below this
+fraction (LAPACK's FACTOR)."""
+
+_SAFE_MIN = np.finfo(float).tiny / (np.finfo(float).eps / 2)     # dlamch('S') / dlamch('P')
+
+
+def eigh_diagonal_mass(stiffness: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (ascending) and mass-orthonormal eigenvectors of ``k φ = ω² m φ``.
+
+    stiffness : (N, N) symmetric (its lower triangle is read); mass : (N,) positive.
+    Returns ``ω²`` (N,) and ``Φ`` (N, N), ``Φᵀ m Φ = I``. The reduction of xSYGVD with the
+    Cholesky factor ``L = diag(√m)``: ``C = L⁻¹ k L⁻ᵀ`` as xSYGS2 forms it (column k times
+    ``1/√m_k``, then divided by ``√m_j``; the diagonal over ``(√m_k)²``), ``C = Y Ω² Yᵀ``
+    by xSYEVD (``numpy.linalg.eigh``), ``Φ = L⁻ᵀ Y`` as xTRSM forms it (times ``1/√m_j``).
+    """
+    k = np.asarray(stiffness, dtype=float)
+    root = np.sqrt(np.asarray(mass, dtype=float))
+    inverse = 1.0 / root
+    c = (k * inverse[None, :]) / root[:, None]
+    c[np.diag_indices_from(c)] = np.diag(k) / (root * root)
+    omega2, y = np.linalg.eigh(c, UPLO="L")
+    return omega2, y * inverse[:, None]
+
+
+def balance_scaling(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The balanced matrix ``D⁻¹ A D`` and the diagonal of ``D`` (powers of 2), by the
+    iteration of LAPACK's xGEBAL with job 'S' (Parlett and Reinsch; the 2-norms of
+    LAPACK ≥ 3.5): sweep over the rows and columns, rescaling row and column ``i`` by
+    the power of 2 that best equalizes their norms, until a sweep changes none.
+
+    A : (n, n) real, finite. Returns ``(B, d)``, (n, n) and (n,), as
+    ``scipy.linalg.matrix_balance(A, permute=False, separate=True)`` gives ``(B, (d, _))``.
+    """
+    a = np.array(A, dtype=float)                  # a copy, rescaled in place
+    if not np.isfinite(a).all():
+        raise ValueError("balance_scaling: the matrix has non-finite entries")
+    n = a.shape[0]
+    scale = np.ones(n)
+    radix = BALANCE_RADIX
+    sfmin1, sfmax1 = _SAFE_MIN, 1.0 / _SAFE_MIN
+    sfmin2 = sfmin1 * radix
+    sfmax2 = 1.0 / sfmin2
+    changed = True
+    while changed:
+        changed = False
+        for i in range(n):
+            col, row = a[:, i], a[i]
+            c, r = math.sqrt(col @ col), math.sqrt(row @ row)
+            if c == 0.0 or r == 0.0:
+                continue
+            ca, ra = float(np.abs(col).max()), float(np.abs(row).max())
+            g, f, s = r / radix, 1.0, c + r
+            while c < g and max(f, c, ca) < sfmax2 and min(r, g, ra) > sfmin2:
+                f, c, ca, r, g, ra = f * radix, c * radix, ca * radix, r / radix, g / radix, ra / radix
+            g = c / radix
+            while g >= r and max(r, ra) < sfmax2 and min(f, c, g, ca) > sfmin2:
+                f, c, g, ca, r, ra = f / radix, c / radix, g / radix, ca / radix, r * radix, ra * radix
+            if c + r >= BALANCE_FACTOR * s:
+                continue
+            if f < 1.0 and scale[i] < 1.0 and f * scale[i] <= sfmin1:
+                continue
+            if f > 1.0 and scale[i] > 1.0 and scale[i] >= sfmax1 / f:
+                continue
+            scale[i] *= f
+            changed = True
+            row *= 1.0 / f
+            col *= f
+    return a, scale
