@@ -18,7 +18,93 @@ except ImportError:                    # pragma: no cover - older typer uses cli
 
 from .errors import InputError
 
-app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
+try:                                   # typer ≥ 0.2x converts every parameter by pydantic
+    from typer._coercion import RuntimeParam as _RuntimeParam
+    from typer._param_types import coerce_cli_path as _coerce_cli_path
+except ImportError:                    # pragma: no cover - older typer converts by click types
+    _RuntimeParam = None
+from typer.core import TyperCommand, TyperGroup
+
+_PLAIN_TYPES = (str, int, float, bool, Path)
+_NOT_A = {int: "Input should be a valid integer, unable to parse string as an integer",
+          float: "Input should be a valid number, unable to parse string as a number",
+          bool: "Input should be a valid boolean, unable to interpret input"}
+_BOOLS = {"0": False, "off": False, "f": False, "false": False, "n": False, "no": False, "": False,
+          "1": True, "on": True, "t": True, "true": True, "y": True, "yes": True}
+
+
+def _plain_value(value, annotation):
+    """A command-line string (or a parameter's default) as ``annotation`` — one of
+    :data:`_PLAIN_TYPES` — as typer's pydantic conversion takes it (surrounding blanks,
+    ``1_000``, ``nan``, ``inf``; an int written ``2.0``; yes/no). ValueError if it is not one."""
+    if annotation is str:
+        return value if isinstance(value, str) else str(value)
+    if annotation is Path:
+        return value if isinstance(value, Path) else Path(value)
+    if annotation is bool:
+        return value if isinstance(value, bool) else _BOOLS[str(value).strip().lower()]
+    if isinstance(value, bool):
+        raise ValueError(value)
+    if isinstance(value, (int, float)) and (annotation is float or isinstance(value, int)):
+        return annotation(value)
+    text = str(value).strip()
+    if not text.isascii():
+        raise ValueError(value)
+    if annotation is int and "." in text and text.partition(".")[2].strip("0") == "":
+        text = text.partition(".")[0]
+    return annotation(text)
+
+
+if _RuntimeParam is not None:
+    class _PlainParam(_RuntimeParam):
+        """A parameter of :data:`_PLAIN_TYPES` converted without pydantic."""
+
+        def _coerce_value(self, value, param, ctx):
+            try:
+                value = _plain_value(value, self.annotation)
+            except (KeyError, TypeError, ValueError):
+                raise _click_exc.BadParameter(_NOT_A[self.annotation], ctx=ctx, param=param) from None
+            if self.annotation is Path:              # typer's own checks of a path
+                return _coerce_cli_path(value, self.parameter_info, path_type=Path, param=param, ctx=ctx)
+            return value
+
+
+def _convert_plainly(params) -> None:
+    """Give the str, int, float, bool and path parameters among ``params`` the conversion of
+    :func:`_plain_value` instead of typer's: typer ≥ 0.2x builds a pydantic TypeAdapter for
+    every parameter of the command it runs, and importing pydantic is a tenth of a second
+    of each command line. Parameters with a parser, a click type or bounds keep typer's."""
+    if _RuntimeParam is None:
+        return
+    for param in params:
+        desc = getattr(param, "type_descriptor", None)
+        info = getattr(desc, "parameter_info", None)
+        if (info is None or desc.annotation not in _PLAIN_TYPES or info.parser is not None
+                or getattr(info, "click_type", None) is not None or info.min is not None
+                or info.max is not None or getattr(param, "_runtime_param", False) is not None):
+            continue
+        param._runtime_param = _PlainParam(parameter_info=info, annotation=desc.annotation)
+
+
+class PlainCommand(TyperCommand):
+    """A rockflex command: typer's, its plain parameters converted without pydantic
+    (:func:`_convert_plainly`)."""
+
+    def parse_args(self, ctx, args):
+        _convert_plainly(self.get_params(ctx))
+        return super().parse_args(ctx, args)
+
+
+class PlainGroup(TyperGroup):
+    """The ``rockflex`` group: typer's, its options (``--version``, completion) converted
+    without pydantic (:func:`_convert_plainly`)."""
+
+    def parse_args(self, ctx, args):
+        _convert_plainly(self.get_params(ctx))
+        return super().parse_args(ctx, args)
+
+
+app = typer.Typer(cls=PlainGroup, add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   rich_markup_mode=None,
                   help="Seismic analysis of buildings on rocking foundations and rocking podiums.")
 
@@ -50,7 +136,7 @@ def _system(spec: str):
     return load_system(spec)
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
           json_: bool = typer.Option(False, "--json", help="print JSON instead of a table"),
           gravity: Optional[str] = typer.Option(None, "--gravity",
@@ -93,7 +179,7 @@ def modes(system: str = typer.Argument(..., help="system file (.json/.toml) or p
               f"{up.max_relative_difference:.2e}")
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
              record: str = typer.Option(..., "--record",
                                         help="record file (.AT2, text) or name (see `rockflex records`)"),
@@ -159,7 +245,7 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
         con.print(f"outside the model's validity domain (docs/physics.md): {w}")
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-field (default both)"),
             json_: bool = typer.Option(False, "--json", help="print JSON")):
     """The installed ground-motion suites (FEMA P695 far-field and near-field)."""
@@ -181,7 +267,7 @@ def records(suite: Optional[str] = typer.Argument(None, help="far-field or near-
     _console().print(table)
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def spectrum(spec: Path = typer.Argument(..., help="sweep specification (.json or .toml)"),
              out: Path = typer.Option(..., "--out", help="output folder (a rerun resumes from it)"),
              scheduler: Optional[str] = typer.Option(None, "--scheduler",
@@ -261,7 +347,7 @@ def spectrum_command(spec_path, out_dir, scheduler=None, workers=None, *, client
     return doc
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) or preset name"),
              out: Path = typer.Option(..., "--out", help="the OpenSeesPy script to write (.py)"),
              contact_damping: Optional[float] = typer.Option(
@@ -293,7 +379,7 @@ def opensees(system: str = typer.Argument(..., help="system file (.json/.toml) o
     _console().print(f"wrote {out}")
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for figures and the report"),
           quick: bool = typer.Option(False, "--quick", help="reduced grids and building counts (~1 min)"),
           el_centro: Optional[str] = typer.Option(None, "--el-centro",
@@ -318,7 +404,7 @@ def paper(out: Path = typer.Option(Path("paper-out"), "--out", help="folder for 
                      f"({doc['results']['wall_time_seconds']:.1f} s)")
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def assess(spec: Path = typer.Argument(..., help="assessment specification (.json or .toml)"),
            out: Path = typer.Option(..., "--out", help="output folder"),
            workers: Optional[int] = typer.Option(None, "--workers",
@@ -370,7 +456,7 @@ def assess(spec: Path = typer.Argument(..., help="assessment specification (.jso
         con.print(f"wrote {escape(f)}")
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def explore(port: int = typer.Option(8050, "--port", help="port to listen on (0: any free port)"),
             host: str = typer.Option("127.0.0.1", "--host",
                                      help="address to bind (default: this machine only)"),
@@ -381,7 +467,7 @@ def explore(port: int = typer.Option(8050, "--port", help="port to listen on (0:
     serve(host, port, open_browser=not no_browser)
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def design(spec: Path = typer.Argument(..., help="design specification (.json or .toml): an assess spec "
                                                 "plus vary {field, range, seek}"),
            out: Path = typer.Option(..., "--out", help="output folder"),
