@@ -2,14 +2,20 @@
 ``rockflex --help`` and ``rockflex simulate section4-foundation --record Northridge --json``
 for this checkout and, with ``--baseline PATH`` (another checkout, e.g. an export of an
 older commit), for that one too — interleaved run by run, so both see the same machine,
-after one warm-up run each (numba's cache, the file cache); medians. Then the largest
-entries of ``python -X importtime -c 'import rockflex'`` for both, and where the time of
-one simulation goes in one process. Not a test: prints tables.
+after one warm-up run each (numba's cache, the file cache, the bytecode); medians. Then
+the largest entries of ``python -X importtime -c 'import rockflex'`` for both, the import
+time of the simulation command by package, and where the time of one simulation goes in
+one process. Not a test: prints tables.
 
     python benchmarks/startup.py [--baseline /path/to/checkout] [--repeats 11] [--top 10]
+                                 [--no-bytecode-cache]
 
 Each checkout runs with ``PYTHONPATH=<checkout>/src`` and ``python -m rockflex`` (the
-console script without the shell wrapper some installations put in front of it).
+console script without the shell wrapper some installations put in front of it). Its
+bytecode is cached in a folder of its own for the run (``PYTHONPYCACHEPREFIX``), written
+by the warm-up whatever ``PYTHONDONTWRITEBYTECODE`` says, as an installed package has its
+``.pyc`` files; ``--no-bytecode-cache`` compiles every module of rockflex in every run
+instead (what a checkout gives under ``PYTHONDONTWRITEBYTECODE=1``).
 """
 from __future__ import annotations
 
@@ -20,6 +26,7 @@ import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -35,22 +42,32 @@ import time
 t0 = time.process_time()
 def lap(label, t=[t0]):
     now = time.process_time(); print(f"{label}\\t{now - t[0]:.4f}"); t[0] = now
-import rockflex.cli; lap("import rockflex.cli (typer, pydantic)")
+import rockflex.cli; lap("import rockflex.cli (typer)")
 import numpy; lap("import numpy")
-import scipy.linalg; lap("import scipy.linalg")
 import numba; lap("import numba")
 import rockflex.simulate; lap("import the engine (numba dispatchers)")
 from rockflex.io.systems import load_system
 from rockflex.io.records import get_record
-system = load_system("section4-foundation"); lap("the system")
+system = load_system("section4-foundation"); lap("the system (its modes: numpy)")
 record = get_record("Northridge"); lap("the record (h5py)")
-rockflex.simulate(system, record); lap("first simulate (numba context, cache load)")
+import scipy.linalg; lap("scipy.linalg (numba's BLAS check imports it)")
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh(); lap("numba's typing and target contexts")
+rockflex.simulate(system, record); lap("first simulate (cache load of kernel.run)")
 rockflex.simulate(system, record); lap("the simulation itself (second call)")
 """
 
 
+BYTECODE = {"cache": True, "folder": Path(tempfile.gettempdir())}
+
+
 def env_for(checkout: Path) -> dict:
-    return dict(os.environ, PYTHONPATH=str(checkout / "src"), PYTHONWARNINGS="ignore", NO_COLOR="1")
+    env = dict(os.environ, PYTHONPATH=str(checkout / "src"), PYTHONWARNINGS="ignore", NO_COLOR="1",
+               PYTHONPYCACHEPREFIX=str(BYTECODE["folder"] / re.sub(r"\W", "_", str(checkout))))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    if not BYTECODE["cache"]:                # an empty cache that is never written: compile every run
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
 
 
 def run(checkout: Path, args: list[str]) -> tuple[float, float]:
@@ -109,6 +126,36 @@ def print_importtime(label: str, table: dict, top: int) -> None:
         print(f"  {us / 1e3:8.1f}  {'  ' * depth}{mod}")
 
 
+def import_packages(checkout: Path, repeats: int = 3) -> dict:
+    """{top-level package: median self time of its modules, µs} over everything the
+    simulation command imports (``-X importtime``), the interpreter's own start-up
+    included."""
+    runs: dict = {}
+    for _ in range(repeats):
+        proc = subprocess.run([sys.executable, "-X", "importtime", *COMMANDS["rockflex simulate … --json"]],
+                              env=env_for(checkout), capture_output=True, text=True)
+        totals: dict = {}
+        for line in proc.stderr.splitlines():
+            m = re.match(r"import time:\s+(\d+) \|\s+\d+ \|\s*(\S+)", line)
+            if m:
+                package = m.group(2).split(".")[0]
+                totals[package] = totals.get(package, 0) + int(m.group(1))
+        for package, us in totals.items():
+            runs.setdefault(package, []).append(us)
+    return {package: statistics.median(us + [0] * (repeats - len(us))) for package, us in runs.items()}
+
+
+def print_import_packages(tables: dict, top: int) -> None:
+    labels = list(tables)
+    print(f"\n`python -X importtime -m rockflex simulate …`: self time of the modules of each package, "
+          f"ms (median of 3), largest {top}")
+    print("  " + f"{'package':22s}" + "".join(f" {label:>10s}" for label in labels))
+    print("  " + f"{'(all)':22s}" + "".join(f" {sum(t.values()) / 1e3:10.0f}" for t in tables.values()))
+    packages = sorted(set().union(*tables.values()), key=lambda p: -max(t.get(p, 0) for t in tables.values()))
+    for package in packages[:top]:
+        print("  " + f"{package:22s}" + "".join(f" {t.get(package, 0) / 1e3:10.1f}" for t in tables.values()))
+
+
 def phases(checkout: Path) -> None:
     proc = subprocess.run([sys.executable, "-c", PHASES], env=env_for(checkout), capture_output=True,
                           text=True)
@@ -125,7 +172,11 @@ def main():
     ap.add_argument("--baseline", type=Path, help="another checkout to compare with (its root folder)")
     ap.add_argument("--repeats", type=int, default=11)
     ap.add_argument("--top", type=int, default=10, help="importtime entries shown")
+    ap.add_argument("--no-bytecode-cache", action="store_true",
+                    help="compile rockflex's modules in every run (no .pyc): PYTHONDONTWRITEBYTECODE=1")
     args = ap.parse_args()
+    BYTECODE["cache"] = not args.no_bytecode_cache
+    BYTECODE["folder"] = Path(tempfile.mkdtemp(prefix="rockflex-startup-pyc-"))
     checkouts = {"this": HERE}
     if args.baseline is not None:
         if not (args.baseline / "src" / "rockflex" / "__init__.py").is_file():
@@ -134,7 +185,8 @@ def main():
     medians = timings(checkouts, args.repeats)
     floor = [statistics.median(x) for x in zip(*(run(HERE, ["-c", "pass"]) for _ in range(args.repeats)))]
     print(f"fresh interpreters, medians of {args.repeats}, wall and CPU (user + system) time in s; "
-          f"`python -c pass`: {floor[0]:.3f} wall, {floor[1]:.3f} CPU")
+          f"`python -c pass`: {floor[0]:.3f} wall, {floor[1]:.3f} CPU; bytecode "
+          + ("cached (.pyc, as installed)" if BYTECODE["cache"] else "compiled in every run (no .pyc)"))
     print("(on a busy machine the CPU time is what the wall time is on a quiet one)")
     head = f"  {'command':28s} {'this':>13s}"
     if len(checkouts) > 1:
@@ -149,7 +201,9 @@ def main():
         print(row)
     for label, path in checkouts.items():
         print_importtime(f"{label} ({path})", importtime(path), args.top)
-    phases(HERE)
+    print_import_packages({label: import_packages(path) for label, path in checkouts.items()}, 2 * args.top)
+    for path in checkouts.values():
+        phases(path)
 
 
 if __name__ == "__main__":

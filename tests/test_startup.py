@@ -176,8 +176,8 @@ def test_a_component_that_is_not_there_is_named_in_the_error(name):
 
 PLAIN_INPUTS = {
     int: ["1", " 3 ", "+2", "-1", "2.0", "7.00", "1.5", "1e3", "1_000", "0x10", "", "٣", "x", 4],
-    float: ["1", " 2.5 ", "1e3", "-4E-2", "inf", "-inf", "nan", "NaN", "infinity", "1_000", "0x10", "", "1.5.2",
-            "1,5", "٣", "x", 2, 2.5],
+    float: ["1", " 2.5 ", "1e3", "-4E-2", "inf", "-inf", "nan", "NaN", "infinity", "1_000", "0x10", "",
+            "1.5.2", "1,5", "٣", "x", 2, 2.5],
     bool: [True, False, "true", "False", "yes", "no", "on", "off", "1", "0", " t ", "f", "", "maybe"],
     str: ["a", "", " b ", "El Centro"],
     Path: ["a/b", "", "./x.csv", Path("y")],

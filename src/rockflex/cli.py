@@ -536,5 +536,18 @@ def _exit(code: int) -> int:
     return code
 
 
+def console_main() -> None:
+    """The ``rockflex`` program (the console script, ``python -m rockflex``): :func:`main` on
+    the command line, then exit with its status. Before exiting it freezes the garbage
+    collector (``gc.freeze``): every object left dies with the process, and the
+    interpreter's finalization would otherwise traverse them all in several full
+    collections — 0.3–0.4 s after a simulation, a fifth of the command. ``atexit``
+    handlers, open files and threads end as usual."""
+    code = main()
+    import gc
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console_main()
