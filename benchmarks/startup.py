@@ -8,14 +8,14 @@ time of the simulation command by package, and where the time of one simulation 
 one process. Not a test: prints tables.
 
     python benchmarks/startup.py [--baseline /path/to/checkout] [--repeats 11] [--top 10]
-                                 [--no-bytecode-cache]
 
 Each checkout runs with ``PYTHONPATH=<checkout>/src`` and ``python -m rockflex`` (the
-console script without the shell wrapper some installations put in front of it). Its
-bytecode is cached in a folder of its own for the run (``PYTHONPYCACHEPREFIX``), written
-by the warm-up whatever ``PYTHONDONTWRITEBYTECODE`` says, as an installed package has its
-``.pyc`` files; ``--no-bytecode-cache`` compiles every module of rockflex in every run
-instead (what a checkout gives under ``PYTHONDONTWRITEBYTECODE=1``).
+console script without the shell wrapper some installations put in front of it). The
+bytecode of everything it imports is cached in a folder of its own for the run
+(``PYTHONPYCACHEPREFIX``), written by the warm-up whatever ``PYTHONDONTWRITEBYTECODE``
+says, as an installed package has its ``.pyc`` files (a checkout run under
+``PYTHONDONTWRITEBYTECODE=1`` compiles rockflex's modules in every run instead: about
+0.1 s more for a simulation).
 """
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ import argparse
 import os
 import re
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -58,15 +59,13 @@ rockflex.simulate(system, record); lap("the simulation itself (second call)")
 """
 
 
-BYTECODE = {"cache": True, "folder": Path(tempfile.gettempdir())}
+BYTECODE = {"folder": Path(tempfile.mkdtemp(prefix="rockflex-startup-pyc-"))}
 
 
 def env_for(checkout: Path) -> dict:
     env = dict(os.environ, PYTHONPATH=str(checkout / "src"), PYTHONWARNINGS="ignore", NO_COLOR="1",
                PYTHONPYCACHEPREFIX=str(BYTECODE["folder"] / re.sub(r"\W", "_", str(checkout))))
     env.pop("PYTHONDONTWRITEBYTECODE", None)
-    if not BYTECODE["cache"]:                # an empty cache that is never written: compile every run
-        env["PYTHONDONTWRITEBYTECODE"] = "1"
     return env
 
 
@@ -168,15 +167,18 @@ def phases(checkout: Path) -> None:
 
 
 def main():
+    try:
+        report()
+    finally:
+        shutil.rmtree(BYTECODE["folder"], ignore_errors=True)
+
+
+def report():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--baseline", type=Path, help="another checkout to compare with (its root folder)")
     ap.add_argument("--repeats", type=int, default=11)
     ap.add_argument("--top", type=int, default=10, help="importtime entries shown")
-    ap.add_argument("--no-bytecode-cache", action="store_true",
-                    help="compile rockflex's modules in every run (no .pyc): PYTHONDONTWRITEBYTECODE=1")
     args = ap.parse_args()
-    BYTECODE["cache"] = not args.no_bytecode_cache
-    BYTECODE["folder"] = Path(tempfile.mkdtemp(prefix="rockflex-startup-pyc-"))
     checkouts = {"this": HERE}
     if args.baseline is not None:
         if not (args.baseline / "src" / "rockflex" / "__init__.py").is_file():
@@ -185,8 +187,7 @@ def main():
     medians = timings(checkouts, args.repeats)
     floor = [statistics.median(x) for x in zip(*(run(HERE, ["-c", "pass"]) for _ in range(args.repeats)))]
     print(f"fresh interpreters, medians of {args.repeats}, wall and CPU (user + system) time in s; "
-          f"`python -c pass`: {floor[0]:.3f} wall, {floor[1]:.3f} CPU; bytecode "
-          + ("cached (.pyc, as installed)" if BYTECODE["cache"] else "compiled in every run (no .pyc)"))
+          f"`python -c pass`: {floor[0]:.3f} wall, {floor[1]:.3f} CPU; bytecode cached (.pyc, as installed)")
     print("(on a busy machine the CPU time is what the wall time is on a quiet one)")
     head = f"  {'command':28s} {'this':>13s}"
     if len(checkouts) > 1:
