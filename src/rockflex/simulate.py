@@ -448,13 +448,10 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     theta_bound = overturning_rule.bound(hs, rule)
     lift = contact_model.lift_off_acceleration(hs.system)
     tail, decided_by = 0.0, None
-    recovers = getattr(hs, "recovers", False)     # peaks recomputed from the series (surrogate-ma)
-    record_scale = scale
-    keep = series or recovers
     # ``first``: the record's run already made (a sweep's batch, continued here by its tail)
-    out = _integrate(hs, t, a, h0, keep, energy, theta_bound, lift) if first is None else first
+    out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift) if first is None else first
     if rule == "free-motion":
-        out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, keep, energy,
+        out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, series, energy,
                                                              theta_bound, lift, out, notes)
     outcome, buf = out
     n_ev, done, overturned = outcome.n_events, outcome.n_samples, outcome.overturned
@@ -488,8 +485,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
         err = abs(residual) / scale
         energy_terms["gross_input_work"] = w_gross
         energy_terms["residual"] = residual
-    sers = (ys, ph, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], done) if keep else None
-    resp = Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
+    sers = (ys, ph, ev_t[:n_ev], ev_x[:n_ev], ev_p[:n_ev], done) if series else None
+    return Response(model=model, modes=hs.modes, theta_max=float(peaks[PEAK_THETA]),
                     roof_displacement_max=float(peaks[PEAK_ROOF]), base_shear_max=float(peaks[PEAK_SHEAR]),
                     overturned=bool(overturned), overturning_time=t_ov, uplifts=int(counts[COUNT_UPLIFTS]),
                     impacts=int(counts[COUNT_IMPACTS]), _events=(ev_t[:n_ev], ev_k[:n_ev], ev_p[:n_ev]),
@@ -498,43 +495,8 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
                     overturning=rule, overturning_bound=theta_bound, overturning_decided_by=decided_by,
                     tail_duration=tail, lifted_off=lift_time is not None, lift_off_time=lift_time,
                     pivot_reaction_min=reaction_min, lift_off_contact=governing)
-    if recovers:
-        _recovered_peaks(resp, record_scale, series)
-    return resp
 
 
-def _recovered_peaks(resp: Response, scale: float, series: bool) -> None:
-    """The displacement and shear peaks of a surrogate-ma run over the record's samples and
-    the event instants (as the engine's), with the truncated modes' quasi-static part; the
-    series dropped again unless it was asked for. ``scale`` is the run's factor on the record."""
-    if scale != 1.0:        # run_hybrid scaled the acceleration it integrated, not the record
-        resp.record = Record(resp.record.time, np.asarray(resp.record.acceleration) * scale,
-                             name=resp.record.name, event=resp.record.event, station=resp.record.station)
-    hs = resp.hybrid
-    ys, phase, ev_t, ev_x, ev_p, done = resp._series
-    V = hs.kernel_arrays().V
-    k, n_out = hs.modes, hs.recovery_rows.shape[1]
-    ag = np.asarray(resp.record.acceleration, float)[:done]
-    ag_ev = np.interp(ev_t, resp.record.time, resp.record.acceleration)
-    for row, name in ((n_out - 2, "roof_displacement_max"), (n_out - 1, "base_shear_max")):
-        kept = hs.roof_row if name == "roof_displacement_max" else hs.shear_row
-        peak = 0.0
-        for p in (0, ROCK):
-            x_row = hs.recovery_rows[p, row].copy()
-            x_row[1:k + 1] += kept
-            sel = (phase[:done] != 0) if p == ROCK else (phase[:done] == 0)
-            if sel.any():       # samples: x = Re(V y), so x_row·x = Re((x_row V)·y)
-                v = (ys[:done][sel] @ (x_row @ V[p])).real + hs.recovery_ground[p, row] * ag[sel] \
-                    + hs.recovery_pivot[p, row] * phase[:done][sel]
-                peak = max(peak, float(np.abs(v).max()))
-            sel = (ev_p != 0) if p == ROCK else (ev_p == 0)
-            if sel.any():
-                v = (ev_x[sel] @ x_row + hs.recovery_ground[p, row] * ag_ev[sel]
-                     + hs.recovery_pivot[p, row] * ev_p[sel])
-                peak = max(peak, float(np.abs(v).max()))
-        setattr(resp, name, peak)
-    if not series:
-        resp._series = None
 def _lift_off(hs: HybridSystem, peaks) -> tuple[float, str, float | None]:
     """From a run's peaks: the least contact reaction over its weight, the contact that
     governs it, and the first time it fell below zero [s] (None: it never did)."""
@@ -599,10 +561,8 @@ def run_records(hs: HybridSystem, records, factors=None, *,
     factors = np.ones(R_all) if factors is None else np.asarray(factors, dtype=float)
     out = {name: np.zeros(R_all, dtype=dtype) for name, dtype in PEAK_FIELDS.items()}
     alone = []                                      # (index, first part or None): run by run_hybrid
-    if getattr(hs, "recovers", False):              # surrogate-ma: its peaks come from the series
-        alone = [(i, None) for i in range(R_all)]
     groups: dict = {}
-    for i, rec in enumerate(records if not alone else ()):
+    for i, rec in enumerate(records):
         groups.setdefault(nominal_step_length(np.asarray(rec.time, dtype=float)), []).append(i)
     phases = hs.kernel_arrays()
     theta_bound = overturning_rule.bound(hs, rule)

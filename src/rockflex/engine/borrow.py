@@ -53,7 +53,7 @@ def borrowed_records(phases, inertia, step, buffers):
     phases = Phases(borrowed(phases.lam), borrowed(phases.V), borrowed(phases.W), borrowed(phases.beta),
                     borrowed(phases.gam_rock), borrowed(phases.outputs), borrowed(phases.mo_rate_row),
                     borrowed(phases.mo_rate_beta), borrowed(phases.sizes), borrowed(phases.Z_rest),
-                    borrowed(phases.Z_rock))
+                    borrowed(phases.Z_rock), borrowed(phases.out_ground), borrowed(phases.out_pivot))
     inertia = Inertia(borrowed(inertia.mass), borrowed(inertia.damping), borrowed(inertia.lever))
     step = Step(step.h, borrowed(step.E), borrowed(step.C0), borrowed(step.C1), borrowed(step.CC),
                 borrowed(step.accel), borrowed(step.accel_ground), borrowed(step.accel_pivot),

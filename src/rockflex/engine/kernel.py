@@ -194,7 +194,8 @@ def phase_views(phases, step, buf, nk, p):
                      step.accel_ground[p], step.accel_pivot[p], phases.mo_rate_row[REST, :m],
                      phases.mo_rate_beta[REST])
     ev = EnergyView(step.hold[p], step.damping[p], step.band[p, :, :2 * m], phases.V[p, nk:, :m])
-    return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0)
+    return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0,
+                     phases.out_ground[p], phases.out_pivot[p])
 
 
 @njit(cache=True, forceinline=True)
@@ -224,6 +225,8 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
     mode = Mode(mode.phase, sgn, mode.fresh, mode.lifted, armed)
     if suspect:
         return False, mode, g_prev, r_prev, th1, roof1, vb1
+    roof1 += ph.ground[OUT_ROOF] * u1 + ph.pivot[OUT_ROOF] * sgn
+    vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
     if buf.energy:
         add_work(buf.work, form_work(ev.hold, ev.damping, ev.band, ws.y, u0, u1, sgn, ws.form))
     for i in range(m):
@@ -370,7 +373,7 @@ def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, 
     to_state(ph.V, ws.ynew, x)
     mode = Mode(mode.phase, sgn, False, mode.lifted, mode.armed)
     update_peaks(buf.peaks, sgn * c.theta_bound if g_ev == GUARD_OVERTURN else x[0],
-                 dot_re(rows[OUT_ROOF], ws.ynew), dot_re(rows[OUT_SHEAR], ws.ynew))
+                 output(ph, OUT_ROOF, sgn, ws.ynew, ue), output(ph, OUT_SHEAR, sgn, ws.ynew, ue))
     if mode.phase == ROCK:
         track_reaction(buf.peaks, sgn * dot_re_rate(rows[OUT_THETA_DOT], prop, sgn, ws.ynew, ue), te,
                        c.lift_accel)
@@ -393,6 +396,13 @@ def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, 
     n_ev, mode = come_to_rest(W[ROCK], W[REST], phases.outputs[REST, OUT_MO], c, buf.events, buf.counts,
                               n_ev, te, ue, x, ws.y, mode)
     return GO_ON, n_ev, mode
+
+
+@njit(cache=True, forceinline=True)
+def output(ph, row, sgn, y, u):
+    """Output ``row`` of the phase in the state y under ground acceleration u and pivot s:
+    Re(o·y) plus its ü_g and pivot terms (zero but for a mode-acceleration recovery)."""
+    return dot_re(ph.rows[row], y) + (ph.ground[row] * u + ph.pivot[row] * sgn)
 
 
 @njit(cache=True, forceinline=True)
@@ -438,8 +448,8 @@ def record_sample(buf, j, sgn, fast, th1, roof1, vb1, p, ph, lift_accel, t1, u1)
     if j >= 0:
         if not fast:
             th1 = dot_re(rows[OUT_THETA], y) if p == ROCK else 0.0
-            roof1 = dot_re(rows[OUT_ROOF], y)
-            vb1 = dot_re(rows[OUT_SHEAR], y)
+            roof1 = output(ph, OUT_ROOF, sgn, y, u1)
+            vb1 = output(ph, OUT_SHEAR, sgn, y, u1)
         update_peaks(buf.peaks, th1, roof1, vb1)
         if p == ROCK:
             track_reaction(buf.peaks, pivot_acceleration(ph, sgn, y, u1), t1, lift_accel)

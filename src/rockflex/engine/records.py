@@ -168,6 +168,8 @@ class PhaseView(NamedTuple):
     energy: EnergyView
     m: int                   # m' = sizes[p], the live coordinates
     fastable: bool           # not dense: a nominal step may take the fast path
+    ground: np.ndarray       # (6,) the output rows' ü_g terms (Phases.out_ground)
+    pivot: np.ndarray        # (6,) their pivot terms (Phases.out_pivot)
 
 
 class Mode(NamedTuple):

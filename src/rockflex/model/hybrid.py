@@ -111,6 +111,8 @@ class Phases(NamedTuple):
     sizes: np.ndarray         # (2,) int64: live coordinates of each phase
     Z_rest: np.ndarray        # (n+3, n+3) augmented matrix of a dense rest phase, else (0, 0)
     Z_rock: np.ndarray        # (n+3, n+3) augmented matrix of a dense rocking phase, else (0, 0)
+    out_ground: np.ndarray    # (2, 6) float: each output row's ü_g term (the row is Re(o·y) + this ü_g
+    out_pivot: np.ndarray     # (2, 6) float: ... + this s; zero but for a mode-acceleration recovery)
 
 
 @dataclass(eq=False)
@@ -192,6 +194,8 @@ class HybridSystem:
                 out[p, OUT_MO, 1:k + 1] += self.K[0, 1:]
             out[p, OUT_POWER, k + 1:] = self.e
         self.outputs = out
+        # the outputs' ü_g and pivot terms (zero here; model.residual's recovery sets the roof's and shear's)
+        self.output_ground, self.output_pivot = np.zeros((2, 6)), np.zeros((2, 6))
         self.mo_ground = sysm.excitation - coupling @ md.L_h[:k]
         self.lever = coupling.copy()               # VVEL (Eq 18): q̇ += Φᵀ m b θ̇ (Ḋ += h* θ̇)
         self.impact = ImpactRule.RESTITUTION if isinstance(sysm, Podium) else ImpactRule.VVEL
@@ -318,7 +322,8 @@ class HybridSystem:
                 mo_rate_row[p] = self.outputs[p, OUT_MO] @ self.A[p]
                 mo_rate_beta[p] = self.outputs[p, OUT_MO] @ self.b_ground[p]
             self._kernel = Phases(lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
-                                  mo_rate_beta, sizes, Z[REST], Z[ROCK])
+                                  mo_rate_beta, sizes, Z[REST], Z[ROCK], self.output_ground.copy(),
+                                  self.output_pivot.copy())
         return self._kernel
 
     def kinetic_energy(self, x) -> float:

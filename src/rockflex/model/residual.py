@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .gravity import elastic_building
-from .hybrid import REST, ROCK, HybridSystem
+from .hybrid import OUT_ROOF, OUT_SHEAR, REST, ROCK, HybridSystem
 
 __all__ = ["ModeAccelerationSystem", "mode_acceleration_system"]
 
@@ -53,7 +53,9 @@ class ModeAccelerationSystem(HybridSystem):
     recovery_pivot: np.ndarray = field(init=False, repr=False)
 
     recovers = True
-    """simulate.run_hybrid recomputes the displacement and shear peaks with the recovery."""
+    """The Response's series of displacements and base shear add :meth:`recovery`; the
+    engine's roof and shear outputs (so the peaks) carry it in their rows and their ü_g and
+    pivot terms (:attr:`~rockflex.model.hybrid.HybridSystem.output_ground`)."""
 
     def __post_init__(self):
         super().__post_init__()
@@ -81,6 +83,11 @@ class ModeAccelerationSystem(HybridSystem):
         ground[ROCK] = g_ground + g_acc * self.b_ground[ROCK, k + 1]
         pivot[ROCK] = g_acc * self.b_rock[k + 1]
         self.recovery_rows, self.recovery_ground, self.recovery_pivot = rows, ground, pivot
+        # the engine's roof and base-shear outputs (its peaks) carry the recovery: rows on x, ü_g, s
+        for out_row, r in ((OUT_ROOF, N - 1), (OUT_SHEAR, N)):
+            self.outputs[:, out_row] += rows[:, r]
+            self.output_ground[:, out_row] = ground[:, r]
+            self.output_pivot[:, out_row] = pivot[:, r]
 
     def recovery(self, x: np.ndarray, ground: np.ndarray, pivot: np.ndarray) -> np.ndarray:
         """(T, N + 1) the truncated modes' story displacements [m] (columns 0…N−1) and base
