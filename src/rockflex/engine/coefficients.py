@@ -53,12 +53,10 @@ def nominal_step(phases: Phases, h: float, energy: bool = True, damping=None) ->
     lam, beta = phases.lam, phases.beta
     gam = np.zeros_like(beta)
     gam[ROCK] = phases.gam_rock
-    n = lam.shape[1]
-    E = np.zeros((2, n), complex)
-    C0, C1, CC = np.zeros_like(E), np.zeros_like(E), np.zeros_like(E)
-    for p in range(2):
-        e, a0, a1, ac = propagation_coefficients(lam[p], beta[p], gam[p], [h], h)
-        E[p], C0[p], C1[p], CC[p] = e[0], a0[0], a1[0], ac[0]
+    # both phases in one call: the same numbers entry by entry, half the numpy calls (a
+    # sweep builds thousands of systems)
+    E, C0, C1, CC = (c[0].reshape(lam.shape)
+                     for c in propagation_coefficients(lam.ravel(), beta.ravel(), gam.ravel(), [h], h))
     if energy:
         hold, form, band = work_forms(phases, h, damping)
     else:

@@ -111,8 +111,9 @@ def predicted_return(rows, prop, c, sgn, y0, uc, slope):
 
 
 @njit(cache=True)
-def first_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, fresh, work):
-    """Earliest upward crossing of guard ``gk`` in (0, τ], or −1 (``g_end``: the guard at τ).
+def first_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, y_end, fresh, work):
+    """Earliest upward crossing of guard ``gk`` in (0, τ], or −1 (``g_end``: the guard at τ,
+    ``y_end`` the state there, which the caller has in hand).
 
     ``fresh``: the guard starts at zero with the phase (look for its first dip below
     zero near the start on a geometric grid before accepting a crossing)."""
@@ -158,8 +159,7 @@ def first_crossing(gk, rows, prop, c, sgn, y0, tau, uc, slope, g_end, fresh, wor
     r0 = guard_rate(gk, rows, prop, c, sgn, y0, uc, slope)
     if r0 <= 0.0:
         return -1.0
-    advance(prop, sgn, y0, tau, uc, slope, work)
-    r1 = guard_rate(gk, rows, prop, c, sgn, work, uc + slope * tau, slope)
+    r1 = guard_rate(gk, rows, prop, c, sgn, y_end, uc + slope * tau, slope)
     if r1 >= 0.0:
         return -1.0
     # cubic Hermite bound of the interior maximum; scan only if it might cross

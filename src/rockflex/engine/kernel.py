@@ -298,7 +298,7 @@ def next_uplift(rows, prop, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     if armed:
         for gk in range(GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT + 1):
             g_end = guard(gk, rows, c, sgn, ynew, u1)
-            tt = first_crossing(gk, rows, prop, c, sgn, y, tau, uc, slope, g_end, False, work)
+            tt = first_crossing(gk, rows, prop, c, sgn, y, tau, uc, slope, g_end, ynew, False, work)
             if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
                 t_ev, g_ev = tt, gk
     elif (guard(GUARD_UPLIFT_LEFT, rows, c, sgn, ynew, u1) < 0.0 and
@@ -332,8 +332,8 @@ def next_rocking_event(rows, prop, c, sgn, fresh, lifted, y, ynew, work, m, tau,
     advance(prop, sgn, y, tau, uc, slope, ynew)
     for gk in range(GUARD_IMPACT, GUARD_OVERTURN + 1):
         g_end = guard(gk, rows, c, sgn, ynew, u1)
-        tt = first_crossing(gk, rows, prop, c, sgn, y, tau, uc, slope, g_end, fresh and gk == GUARD_IMPACT,
-                            work)
+        tt = first_crossing(gk, rows, prop, c, sgn, y, tau, uc, slope, g_end, ynew,
+                            fresh and gk == GUARD_IMPACT, work)
         if tt >= 0.0 and (t_ev < 0.0 or tt < t_ev):
             t_ev, g_ev = tt, gk
     return t_ev, g_ev, False
