@@ -66,8 +66,10 @@ def balance_scaling(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             c, r = math.sqrt(col @ col), math.sqrt(row @ row)
             if c == 0.0 or r == 0.0:
                 continue
-            ca, ra = float(np.abs(col).max()), float(np.abs(row).max())
             g, f, s = r / radix, 1.0, c + r
+            if not (c < g or c / radix >= r):         # neither loop below runs: ca, ra unread
+                continue
+            ca, ra = float(np.abs(col).max()), float(np.abs(row).max())
             while c < g and max(f, c, ca) < sfmax2 and min(r, g, ra) > sfmin2:
                 f, c, ca, r, g, ra = f * radix, c * radix, ca * radix, r / radix, g / radix, ra / radix
             g = c / radix
