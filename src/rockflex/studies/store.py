@@ -60,8 +60,8 @@ class ChunkStore:
     def write(self, cid: int, data: dict):
         """Write chunk ``cid``: a NetCDF3 file (one variable per field on dim ``index``,
         booleans as int8 with ``dtype = "bool"`` as xarray writes them), written by scipy's
-        netcdf_file directly — a fraction of a millisecond, where building an xarray Dataset
-        and encoding it took ~20 ms a chunk, as long as a chunk of 2DOF analyses itself."""
+        netcdf_file directly: ~2 ms a chunk, where building an xarray Dataset and encoding
+        it took ~13 ms (a chunk of 352 2DOF analyses computes in ~90 ms)."""
         from scipy.io import netcdf_file
         plan = self.plan
         start, stop = plan.chunk_range(cid)
