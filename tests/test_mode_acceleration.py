@@ -172,3 +172,37 @@ def test_a_quasi_static_load_at_rest_is_recovered_exactly():
 def test_unknown_model_names_the_choices():
     with pytest.raises(rf.InputError, match="surrogate-ma"):
         rf.simulate(_foundation(), _pulse(0.1), model="surrogate-ritz")
+
+
+def test_sweeps_and_the_command_line_run_it_as_simulate_does():
+    """model="surrogate-ma" in a sweep specification and on the command line: a sweep's
+    batched peaks are the single runs' (bit for bit), and they differ from the paper's 2DOF
+    in the displacement (the recovery is there) but not in θ (the dynamics are the same)."""
+    import json
+    import subprocess
+    import sys
+
+    from rockflex.studies import sweep as sw
+    recs = [_pulse(0.5), _pulse(0.35, period=0.6)]
+    system = {"building": BUILDING, "base": {"kind": "foundation", "aspect_ratio": 5.0}}
+    ds = {kind: sw.run_sweep(system=system, sweep={"scale": [0.8, 1.0]}, records=recs, workers=1,
+                             model={"kind": kind, "modes": 1})
+          for kind in ("surrogate-ma", "surrogate")}
+    for i, rec in enumerate(recs):
+        for j, scale in enumerate((0.8, 1.0)):
+            one = rf.simulate(_foundation(), rec, model="surrogate-ma", scale=scale, series=False,
+                              energy=False)
+            cell = ds["surrogate-ma"].isel(scale=j, record=i)
+            assert float(cell["roof_displacement_max"]) == one.roof_displacement_max
+            assert float(cell["base_shear_max"]) == one.base_shear_max
+            plain = ds["surrogate"].isel(scale=j, record=i)
+            assert float(cell["theta_max"]) == float(plain["theta_max"])
+            if one.theta_max > 0.0:
+                assert float(cell["roof_displacement_max"]) != float(plain["roof_displacement_max"])
+    out = subprocess.run([sys.executable, "-m", "rockflex", "simulate", "section4-foundation", "--record",
+                          "Northridge", "--model", "surrogate-ma", "--json"], capture_output=True, text=True,
+                         check=True)
+    doc = json.loads(out.stdout)
+    one = rf.simulate(rf.load_system("section4-foundation"), rf.get_record("Northridge"),
+                      model="surrogate-ma")
+    assert doc["model"] == "surrogate-ma" and doc["roof_displacement_max"] == one.roof_displacement_max

@@ -186,7 +186,9 @@ def simulate(system: str = typer.Argument(..., help="system file (.json/.toml) o
              scale: float = typer.Option(1.0, "--scale", help="factor on the record"),
              units: str = typer.Option("g", "--units", help="record units: g or m/s2"),
              dt: Optional[float] = typer.Option(None, "--dt", help="time step of a one-column record [s]"),
-             model: str = typer.Option("surrogate", "--model", help="full or surrogate"),
+             model: str = typer.Option("surrogate", "--model",
+                                       help="full, surrogate or surrogate-ma (the surrogate with the "
+                                            "truncated modes' quasi-static part in u and V_b)"),
              modes_: Optional[int] = typer.Option(None, "--modes",
                                                   help="modes kept by the surrogate (default 1)"),
              json_: bool = typer.Option(False, "--json", help="print JSON"),

@@ -424,9 +424,16 @@ def simulate(system: RockingSystem, record: Record, model: str = "surrogate", mo
         system = with_gravity(system, gravity)
     if scale != 1.0:
         record = record.scaled(scale)
-    kind = ModeAccelerationSystem if model == "surrogate-ma" else HybridSystem
-    hs = kind(system, k, rest_velocity=rest_velocity)
+    hs = model_system(system, model, k, rest_velocity=rest_velocity)
     return run_hybrid(hs, record, model=model, series=series, energy=energy, overturning=overturning)
+
+
+def model_system(system: RockingSystem, model: str, modes: int | None = None, **kw) -> HybridSystem:
+    """The :class:`~rockflex.model.hybrid.HybridSystem` of ``model`` ("full", "surrogate" or
+    "surrogate-ma": a :class:`~rockflex.model.residual.ModeAccelerationSystem`) with its
+    modes (:func:`model_modes`); ``kw`` to the system (``rest_velocity``)."""
+    kind = ModeAccelerationSystem if model == "surrogate-ma" else HybridSystem
+    return kind(system, model_modes(system, model, modes), **kw)
 
 
 def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", series: bool = True,

@@ -225,7 +225,7 @@ def assessment_from_dict(data, base_dir=".") -> AssessmentSpec:
     system, system_doc = _system(data["system"], base_dir)
     model = data.get("model", "full")
     if not isinstance(model, str):
-        raise InputError("model", f"unknown model {model!r} (full or surrogate)")
+        raise InputError("model", f"unknown model {model!r} (full, surrogate or surrogate-ma)")
     modes = data.get("modes")
     if modes is not None:
         modes = validate.integer("modes", modes)
@@ -327,7 +327,7 @@ def run_records(system: RockingSystem, records, scales, *, model: str = "full", 
 
     t0 = time.perf_counter()
     n = len(records)
-    job = _RunJob(system, model, modes if model == "surrogate" else None,
+    job = _RunJob(system, model, None if model == "full" else modes,
                   tuple(records), tuple(float(f) for f in scales))
     backend = get_executor(workers=worker_count(workers), scheduler=scheduler, client=client, tasks=n)
     results: list = [None] * n
@@ -547,8 +547,8 @@ def _notes(spec: AssessmentSpec) -> list[str]:
     if spec.suite.scaling != "asce7":
         notes.append(f"the suite is scaled by {spec.suite.scaling!r}, not by ASCE 7-16 §16.2.3.2 "
                      "amplitude scaling")
-    if spec.model == "surrogate":
-        notes.append(f"surrogate model with {spec.modes} mode(s): Chapter 16 asks for a model of the "
+    if spec.model != "full":
+        notes.append(f"{spec.model} model with {spec.modes} mode(s): Chapter 16 asks for a model of the "
                      "whole structure (model 'full')")
     rocking = {"theta_ratio_mean", "theta_mean"} & set(spec.criteria)
     if rocking:

@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..io.records import Record
 from ..model.hybrid import HybridSystem
 from ..model.overturning import DEFAULT_RULE
-from ..simulate import LiftOffWarning, model_modes, run_hybrid
+from ..simulate import LiftOffWarning, model_system, run_hybrid
 
 __all__ = ["LADDER", "RTOL", "START_FRACTION", "MAX_FRACTION", "MIN_FRACTION", "CollapseSearch",
            "collapse_scale"]
@@ -80,7 +80,7 @@ def collapse_scale(system, record: Record, *, model: str = "surrogate", modes: i
     if isinstance(system, HybridSystem):
         hs = system
     else:
-        hs = HybridSystem(system, model_modes(system, model, modes))
+        hs = model_system(system, model, modes)
     if not ladder > 1.0:
         raise InputError("ladder", f"must be > 1, got {ladder!r}")
     if not rtol > 0.0:

@@ -271,17 +271,17 @@ def _model(value):
     if isinstance(value, str):
         value = {"kind": value}
     if not isinstance(value, dict):
-        raise InputError("model", "must be a table {kind, modes} or 'surrogate' / 'full'")
+        raise InputError("model", "must be a table {kind, modes} or 'surrogate' / 'surrogate-ma' / 'full'")
     check_keys(value, _MODEL_KEYS, "model")
     kind = value.get("kind", "surrogate")
-    if kind not in ("surrogate", "full"):
-        raise InputError("model.kind", f"must be 'surrogate' or 'full', got {kind!r}")
+    if kind not in ("surrogate", "surrogate-ma", "full"):
+        raise InputError("model.kind", f"must be 'surrogate', 'surrogate-ma' or 'full', got {kind!r}")
     if kind == "full":
         if value.get("modes") is not None:
             raise InputError("model.modes",
                              "the full model keeps all modes; give modes only for the surrogate")
         return "full", None
-    return "surrogate", whole("model.modes", value.get("modes", 1), minimum=1)
+    return kind, whole("model.modes", value.get("modes", 1), minimum=1)
 
 
 def _overturning(value) -> str:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.hybrid import HybridSystem
-from ..simulate import PEAK_FIELDS, LiftOffWarning, Peaks, model_modes, run_hybrid, run_records
+from ..simulate import PEAK_FIELDS, LiftOffWarning, Peaks, model_system, run_hybrid, run_records
 from .collapse import collapse_scale
 from .plan import Plan
 from .spec import build_system
@@ -82,7 +82,7 @@ def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dic
 def _hybrid(plan: Plan, sys_shape, si: int) -> HybridSystem:
     idx = np.unravel_index(si, sys_shape) if sys_shape else ()
     system = build_system(plan, tuple(int(i) for i in idx))
-    return HybridSystem(system, model_modes(system, plan.model, plan.modes))
+    return model_system(system, plan.model, plan.modes)
 
 
 def _response_load(plan: Plan, load) -> tuple[int, float]:
