@@ -1,11 +1,14 @@
-"""Another rockflex in this process, for side-by-side benchmarks: a copy of its ``src``
-loaded under the package name ``rockflex_baseline`` (its numba cache apart from ours)."""
+"""What the benchmarks share: another rockflex in this process, for side-by-side runs (a
+copy of its ``src`` loaded under the package name ``rockflex_baseline``, its numba cache
+apart from ours), and the median time of a call."""
 from __future__ import annotations
 
 import importlib.util
 import shutil
+import statistics
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 
@@ -22,3 +25,14 @@ def load_baseline(src):
     sys.modules["rockflex_baseline"] = mod
     spec.loader.exec_module(mod)
     return mod
+
+
+def median_time(fn, repeats):
+    """Median seconds of ``repeats`` calls of ``fn``, after one warm-up call."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)

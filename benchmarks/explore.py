@@ -14,25 +14,14 @@ from __future__ import annotations
 
 import argparse
 import copy
-import statistics
-import time
 
 import numpy as np
+from baseline import median_time  # benchmarks/baseline.py, beside this script
 
 import rockflex as rf
 from rockflex.explore import DEFAULTS, evaluate
 from rockflex.explore.compute import MAP_GRID, MAP_RANGES, ratio_map
 from rockflex.studies.frequency_study import frequency_ratios
-
-
-def median_time(fn, repeats):
-    fn()
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def main(argv=None):

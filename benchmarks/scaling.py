@@ -8,8 +8,8 @@ one process, medians over repeats. Not a test: prints a table.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
+
+from baseline import median_time  # benchmarks/baseline.py, beside this script
 
 from rockflex.io.records import suite_records
 from rockflex.model.sdof import pseudo_acceleration
@@ -20,14 +20,6 @@ TARGET = {"kind": "asce7", "SDS": 1.0, "SD1": 0.6, "TL": 8.0, "level": "MCE_R"}
 T1 = 1.2
 
 
-def median_time(fn, repeats):
-    fn()
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def main():

@@ -621,10 +621,8 @@ def run_records(hs: HybridSystem, records, factors=None, *,
     return out
 
 
-PEAK_FIELDS = {"theta_max": np.float64, "roof_displacement_max": np.float64, "base_shear_max": np.float64,
-               "overturned": np.bool_, "overturning_time": np.float64, "uplifts": np.int32,
-               "impacts": np.int32, "warned": np.bool_, "lifted_off": np.bool_,
-               "pivot_reaction_min": np.float64}
+PEAK_FIELDS = dict(zip(Peaks._fields, (np.float64, np.float64, np.float64, np.bool_, np.float64, np.int32,
+                                        np.int32, np.bool_, np.bool_, np.float64)))
 """The fields of :class:`Peaks` and the dtypes :func:`run_records` gives them (a sweep's
 per-analysis results)."""
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import shutil
 import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -41,6 +42,33 @@ def atomic_path(path, suffix: str | None = None):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+@contextlib.contextmanager
+def staged_folder(out_dir):
+    """Yield ``(work, names)``: a temporary folder beside ``out_dir`` to write a command's
+    files into, and the list of the file names to keep. When the block ends without error
+    those files are moved into ``out_dir`` (created if missing; files of an earlier run
+    there are replaced), so a failed or killed run never leaves half its outputs; the
+    temporary folder is removed either way. InputError (field ``out``) if ``out_dir`` is a
+    file or its parent cannot be made."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError("out", f"not a folder: {out}")
+    parent = out.parent if str(out.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError("out", f"cannot create {parent}: {exc.strerror}") from None
+    work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
+    names: list[str] = []
+    try:
+        yield work, names
+        out.mkdir(exist_ok=True)
+        for name in names:
+            os.replace(work / name, out / name)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def check_series_path(path) -> Path:

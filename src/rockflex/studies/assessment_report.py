@@ -4,9 +4,6 @@ is written into a temporary folder beside ``DIR`` and moved in once complete, so
 fails leaves nothing half-written in ``DIR``. :func:`assess` is the whole command."""
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
@@ -14,7 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.html import Report
-from ..io.output import dumps
+from ..io.output import dumps, staged_folder
 from ..io.workbook import write_csv, write_workbook
 from .assessment import (
     MEDIAN_FACTOR,
@@ -257,19 +254,11 @@ def write_assessment(result: Assessment, out_dir, *, figures: bool = True) -> li
     """Write :data:`FILES` (and :data:`FIGURES`) of ``result`` into ``out_dir`` (created
     if missing; files of an earlier run there are replaced). Returns the paths."""
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError("out", f"not a folder: {out}")
-    parent = out.parent if str(out.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError("out", f"cannot create {parent}: {exc.strerror}") from None
-    work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
-    try:
+    with staged_folder(out) as (work, names):
         doc = result.as_dict()
         (work / "assessment.json").write_text(dumps(doc) + "\n")
         suite = result.spec.suite is not None
-        names = list(FILES) if suite else list(FILES[:3])
+        names += list(FILES) if suite else list(FILES[:3])
         if figures and suite:
             _figures(result, work)
             names += list(FIGURES)
@@ -284,9 +273,4 @@ def write_assessment(result: Assessment, out_dir, *, figures: bool = True) -> li
         write_workbook(work / "assessment.xlsx", sheets)
         for name in ("records", "checks", "spectra") if suite else ():
             write_csv(work / f"{name}.csv", sheets[name])
-        out.mkdir(exist_ok=True)
-        for name in names:
-            os.replace(work / name, out / name)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
     return [out / n for n in names]

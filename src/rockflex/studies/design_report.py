@@ -3,15 +3,11 @@
 folder beside ``DIR`` and moved in once complete. :func:`design` is the whole command."""
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
-from ..errors import InputError
 from ..io.html import Report
-from ..io.output import dumps
+from ..io.output import dumps, staged_folder
 from ..io.workbook import write_csv, write_workbook
 from ..version import __version__
 from .assessment_report import check_output
@@ -100,17 +96,9 @@ def _report(doc: dict, folder: Path, figures: bool) -> str:
 def write_design(doc: dict, out_dir, *, figures: bool = True) -> list[Path]:
     """Write :data:`FILES` (and :data:`FIGURES`) into ``out_dir``; returns the paths."""
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError("out", f"not a folder: {out}")
-    parent = out.parent if str(out.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError("out", f"cannot create {parent}: {exc.strerror}") from None
-    work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
-    try:
+    with staged_folder(out) as (work, names):
         (work / "design.json").write_text(dumps(doc) + "\n")
-        names = list(FILES)
+        names += list(FILES)
         if figures:
             from ..plotting.collapse import plot_design_curve
             plot_design_curve(work / FIGURES[0], doc)
@@ -119,9 +107,4 @@ def write_design(doc: dict, out_dir, *, figures: bool = True) -> list[Path]:
         sheets = design_tables(doc)
         write_workbook(work / "design.xlsx", sheets)
         write_csv(work / "design-curve.csv", sheets["curve"])
-        out.mkdir(exist_ok=True)
-        for name in names:
-            os.replace(work / name, out / name)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
     return [out / n for n in names]
