@@ -5,7 +5,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
-from rockflex.engine.energy import form_work
+from rockflex.engine.energy import QUADRATURE_ANGLES, energy_quadrature, form_work
+from rockflex.engine.records import Propagator
 from rockflex.model.hybrid import OUT_POWER, REST, ROCK
 from rockflex.simulate import step_coefficients
 
@@ -64,8 +65,9 @@ def test_nominal_step_work_forms_equal_an_independent_integration(name, p):
         np.testing.assert_allclose((ph.V[p] @ y0).real, x0, rtol=0, atol=1e-12 * np.abs(x0).max())
         u0, u1 = rng.standard_normal(2) * 3.0
         s = 1.0 if p == ROCK else 0.0
-        w_in, w_d, w_abs = form_work(step.hold[p], step.damping[p], step.band[p, :, :2 * ph.sizes[p]], y0,
-                                     u0, u1, s, np.zeros(2 * m))
+        z = y0.view(np.float64)[:2 * ph.sizes[p]]
+        w_in, w_d, w_abs = form_work(step.hold[p], step.damping[p], step.coupled[p], z, np.zeros(z.size),
+                                     u0, u1, s)
         ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, h)
         assert w_in == pytest.approx(ref_in, rel=1e-9, abs=1e-12 * abs(ref_d))
         assert w_d == pytest.approx(ref_d, rel=1e-9)
@@ -73,15 +75,56 @@ def test_nominal_step_work_forms_equal_an_independent_integration(name, p):
         assert w_d > 0.0
 
 
+@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("p", [REST, ROCK])
+def test_general_path_quadrature_equals_an_independent_integration(name, p):
+    """The energy of a (sub)step off the fast path — after an event, or of a length not the
+    nominal one — by the Gauss rule its fastest product of coordinates calls for: a short one
+    (4 nodes) and long ones (8 nodes, one panel and several), each against the same DOP853
+    integration of the physical state."""
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
+        pytest.skip("a dense phase's quadrature reads its expm, not the eigenbasis")
+    step = step_coefficients(hs, 0.01, True)
+    n, nk, m = hs.state_size, hs.modes + 1, ph.sizes[p]
+    lam_max = step.lam_max[p]
+    assert lam_max == np.abs(ph.lam[p, :m]).max()
+    gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
+    prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)))
+    rng = np.random.default_rng(11 + p)
+    scale = np.concatenate([np.full(nk, 1e-3), np.full(nk, 1e-2)])
+    angles = [0.01 * QUADRATURE_ANGLES[0], 0.5 * (QUADRATURE_ANGLES[0] + QUADRATURE_ANGLES[1]),
+              2.5 * QUADRATURE_ANGLES[1]]
+    for angle in angles:
+        tau = angle / (2.0 * lam_max)
+        x0 = rng.standard_normal(n) * scale
+        if p == REST:
+            x0[0] = x0[nk] = 0.0
+        y0 = (ph.W[p] @ x0)[:m]
+        u0, u1 = rng.standard_normal(2) * 3.0
+        s = 1.0 if p == ROCK else 0.0
+        w_in, w_d, w_abs = energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], ph.V[p, nk:, :m], s, y0, tau,
+                                             u0, (u1 - u0) / tau, hs.damping_diag, lam_max, np.zeros(m, complex))
+        ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, tau)
+        assert w_in == pytest.approx(ref_in, rel=1e-10, abs=1e-12 * abs(ref_d)), angle
+        assert w_d == pytest.approx(ref_d, rel=1e-10), angle
+        assert w_abs == abs(w_in)
+
+
 def test_work_forms_are_not_read_past_their_couplings_at_rest():
     """The rest phase's modes are uncoupled: its damping form is read in 2×2 blocks (O(m) a
-    step), the rocking phase's in full (O(m²))."""
+    step), the rocking phase's in full (O(m²)); what the blocks leave out is round-off."""
     hs = SYSTEMS["foundation-full"]()
     ph = hs.kernel_arrays()
     step = step_coefficients(hs, 0.01, True)
-    widths = step.band[:, 1] - step.band[:, 0]
-    assert widths[REST, :2 * ph.sizes[REST]].max() <= 2
-    assert widths[ROCK, 0] == 2 * ph.sizes[ROCK]
+    assert list(step.coupled) == [0, 1]
+    n = 2 * ph.sizes[REST]
+    Q = step.damping[REST, :n, :n]
+    blocks = np.kron(np.eye(n // 2), np.ones((2, 2))) > 0
+    assert np.all(Q[~blocks] == 0.0) and np.all(np.diag(Q) > 0.0)
+    nr = 2 * ph.sizes[ROCK]
+    assert np.count_nonzero(step.damping[ROCK, :nr, :nr]) > nr * nr // 2
 
 
 def noise_record(duration, pga, dt=0.01, seed=3):

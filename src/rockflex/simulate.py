@@ -630,7 +630,8 @@ per-analysis results)."""
 def _batch_run(buf, peaks, counts, state, end, samples, pivot):
     """A batch's run of a record that did not overturn as :func:`_integrate` returns one
     (its events dropped: a batch keeps none), to be continued by a tail."""
-    ws = buf.workspace._replace(y=end.copy(), ynew=np.zeros_like(end))
+    y = end.copy()
+    ws = buf.workspace._replace(y=y, ynew=np.zeros_like(end), flat=y.view(np.float64))
     events = type(buf.events)(*(np.zeros((0,) + f.shape[1:], f.dtype) for f in buf.events))
     run = buf._replace(events=events, state=state.copy(), peaks=peaks.copy(), counts=counts.copy(),
                        work=np.zeros_like(buf.work), workspace=ws)

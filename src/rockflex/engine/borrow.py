@@ -57,13 +57,12 @@ def borrowed_records(phases, inertia, step, buffers):
     inertia = Inertia(borrowed(inertia.mass), borrowed(inertia.damping), borrowed(inertia.lever))
     step = Step(step.h, borrowed(step.E), borrowed(step.C0), borrowed(step.C1), borrowed(step.CC),
                 borrowed(step.accel), borrowed(step.accel_ground), borrowed(step.accel_pivot),
-                borrowed(step.hold), borrowed(step.damping), borrowed(step.band), borrowed(step.nodes),
-                borrowed(step.weights))
+                borrowed(step.hold), borrowed(step.damping), borrowed(step.coupled), borrowed(step.lam_max))
     ev, ws = buffers.events, buffers.workspace
     buffers = Buffers(buffers.store, buffers.energy, borrowed(buffers.series), borrowed(buffers.series_pivot),
                       Events(borrowed(ev.time), borrowed(ev.kind), borrowed(ev.pivot), borrowed(ev.state)),
                       borrowed(buffers.state), borrowed(buffers.peaks), borrowed(buffers.counts),
                       borrowed(buffers.work),
                       Workspace(borrowed(ws.y), borrowed(ws.ynew), borrowed(ws.work), borrowed(ws.zero),
-                                borrowed(ws.form)), buffers.start_pivot)
+                                borrowed(ws.flat), borrowed(ws.form)), buffers.start_pivot)
     return phases, inertia, step, buffers

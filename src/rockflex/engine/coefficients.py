@@ -11,9 +11,9 @@ coordinates at the step's start, the input at its ends, the pivot) and ``ρ(t)``
 input work ``−∫ u(t) Re(o_P·y) dt`` and the damping work ``Σ_i c_i ∫ Re(v_i·y)² dt`` are
 quadratic forms ``zᵀ Q z`` whose matrices depend on the phase and ``h`` only. They are
 integrated once here, on the exact solution (Gauss–Legendre on panels short enough for
-round-off accuracy): the input work as two rows, O(m) a step, the damping work as a matrix read
-row by row within the band of its couplings — the rest phase's modes are uncoupled, so
-a step at rest costs O(m), and O(m²) rocking — with no quadrature node in the loop.
+round-off accuracy): the input work as two rows, O(m) a step, the damping work as a matrix —
+the rest phase's modes are uncoupled, so a step at rest reads it in 2×2 blocks, O(m), and
+rocking in full, O(m²) — with no quadrature node in the loop.
 """
 from __future__ import annotations
 
@@ -23,16 +23,7 @@ from ..model.first_order_hold import propagation_coefficients
 from ..model.hybrid import OUT_POWER, OUT_THETA_DOT, ROCK, Phases
 from .records import Step
 
-__all__ = ["GAUSS_NODES", "GAUSS_WEIGHTS", "ENERGY_PANEL_ANGLE", "FORM_PANEL_ANGLE", "FORM_NODES",
-           "FORM_DROP", "nominal_step", "work_forms"]
-
-GAUSS_NODES = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
-"""4-point Gauss–Legendre nodes on [−1, 1] (the general path's energy quadrature)."""
-GAUSS_WEIGHTS = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
-"""Their weights."""
-
-ENERGY_PANEL_ANGLE = 0.5
-"""Largest |λ|·(panel width) of the general path's energy quadrature."""
+__all__ = ["FORM_PANEL_ANGLE", "FORM_NODES", "FORM_DROP", "nominal_step", "work_forms"]
 
 FORM_NODES = 8
 """Gauss–Legendre nodes per panel of the work forms' integration (once per system)."""
@@ -40,8 +31,8 @@ FORM_PANEL_ANGLE = 0.25
 """Largest |λ|·(panel width) there: a product of two coordinates turns by at most 0.5 rad per
 panel, which 8 nodes integrate to round-off."""
 FORM_DROP = 1e-15
-"""A row of the damping form is read only up to its last entry ``Q_rc`` above
-this fraction of its Cauchy–Schwarz bound ``√(Q_rr Q_cc)`` (round-off of an uncoupled pair):
+"""An entry ``Q_rc`` of the damping form's coordinate block at or below this fraction of its
+Cauchy–Schwarz bound ``√(Q_rr Q_cc)`` is round-off (of an uncoupled pair) and set to zero:
 the work of the entries left out is below ``FORM_DROP`` of the step's diagonal damping terms."""
 
 
@@ -58,12 +49,12 @@ def nominal_step(phases: Phases, h: float, energy: bool = True, damping=None) ->
     E, C0, C1, CC = (c[0].reshape(lam.shape)
                      for c in propagation_coefficients(lam.ravel(), beta.ravel(), gam.ravel(), [h], h))
     if energy:
-        hold, form, band = work_forms(phases, h, damping)
+        hold, form, coupled = work_forms(phases, h, damping)
     else:
-        hold, form, band = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros((2, 2, 0), np.int64)
+        hold, form, coupled = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros(2, np.int64)
     accel, accel_ground, accel_pivot = theta_acceleration(phases, gam)
-    return Step(float(h), E, C0, C1, CC, accel, accel_ground, accel_pivot, hold, form, band, GAUSS_NODES,
-                GAUSS_WEIGHTS)
+    lam_max = np.array([np.abs(phases.lam[p, :phases.sizes[p]]).max(initial=0.0) for p in range(2)])
+    return Step(float(h), E, C0, C1, CC, accel, accel_ground, accel_pivot, hold, form, coupled, lam_max)
 
 
 def theta_acceleration(phases: Phases, gam):
@@ -87,28 +78,27 @@ def work_forms(phases: Phases, h: float, damping):
 
     - ``hold`` (2, 2, 2m+3): the step's input work is ``u_0 hold[p, 0]·z + u_1 hold[p, 1]·z``;
     - ``damping`` (2, 2m+3, 2m+3): the symmetric damping form Q (the damping work ``zᵀ Q z``),
-      its coordinate block as an upper triangle with the off-diagonal entries doubled;
-    - ``band`` (2, 2, 2m) int64: row r of that triangle is read from column
-      ``band[p, 0, r] = r`` to ``band[p, 1, r]`` (the entries beyond are below
-      :data:`FORM_DROP`: the rest phase's modes are uncoupled, so its block is 2×2-diagonal).
+      the entries of its coordinate block below :data:`FORM_DROP` of their Cauchy–Schwarz
+      bound set to zero;
+    - ``coupled`` (2,) int64: 0 where that block is then 2×2-diagonal (the rest phase's modes
+      are uncoupled: a step reads it in O(m)), 1 where it couples the coordinates (O(m²)).
 
     A dense phase (expm fallback) has zero forms: it never takes the fast path."""
     m = phases.lam.shape[1]
     hold = np.zeros((2, 2, 2 * m + 3))
     form = np.zeros((2, 2 * m + 3, 2 * m + 3))
-    band = np.zeros((2, 2, 2 * m), np.int64)
+    coupled = np.zeros(2, np.int64)
+    pairs = np.kron(np.eye(m, dtype=bool), np.ones((2, 2), bool))     # the 2×2 blocks of Re y_j, Im y_j
     for p in range(2):
         if (phases.Z_rock if p == ROCK else phases.Z_rest).shape[0] > 0:
             continue
         hold[p], form[p] = phase_forms(phases, p, h, np.asarray(damping, float))
         d = np.sqrt(np.abs(np.diag(form[p])))
         block = form[p, :2 * m, :2 * m]
-        kept = np.triu(np.abs(block) > FORM_DROP * np.outer(d[:2 * m], d[:2 * m]))
-        for r in range(2 * m):
-            cols = np.flatnonzero(kept[r])
-            band[p, :, r] = (r, cols[-1] + 1) if cols.size else (r, r)
-        form[p, :2 * m, :2 * m] = np.triu(block) * (2.0 - np.eye(2 * m))    # each pair once
-    return hold, form, band
+        kept = np.abs(block) > FORM_DROP * np.outer(d[:2 * m], d[:2 * m])
+        block[~kept] = 0.0
+        coupled[p] = int((kept & ~pairs).any())
+    return hold, form, coupled
 
 
 def phase_forms(phases: Phases, p: int, h: float, damping):

@@ -10,27 +10,46 @@ gross input work: the scale of the balance).
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
-from .coefficients import ENERGY_PANEL_ANGLE
 from .propagation import advance, dot_re
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
-__all__ = ["energy_quadrature", "form_work", "kinetic", "add_work"]
+__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "form_work", "kinetic",
+           "add_work"]
+
+
+def _gauss(n):
+    nodes, weights = np.polynomial.legendre.leggauss(n)
+    return np.ascontiguousarray(nodes), np.ascontiguousarray(weights)
+
+
+GAUSS_4, GAUSS_8 = _gauss(4), _gauss(8)
+"""Gauss–Legendre rules on [−1, 1] (nodes, weights) of the general path's quadrature."""
+
+QUADRATURE_ANGLES = (1.0, 4.0)
+"""The largest turn ``2|λ|_max τ`` [rad] of a product of two coordinates over a (sub)step
+integrated by 4 nodes in one panel, and over each panel of 8 nodes beyond it. Measured on
+random states and ramps of the test systems against 16 nodes on 8 panels, the relative error
+of a (sub)step is at most 1.3e-6 at the first bound (4 nodes) and 3.3e-13 at the second (8
+nodes), where 4 nodes on panels of one radian each reach 1.3e-6 with up to twice the nodes."""
 
 
 @njit(cache=True)
-def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, nodes, weights, work):
-    """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by 4-point
-    Gauss–Legendre on the exact solution (``power_row``: the OUT_POWER row, ``Vvel`` the
-    velocity rows of V), on panels short enough that the fastest mode
-    turns by at most ENERGY_PANEL_ANGLE radians in each (so the error stays near round-off)."""
-    lam = prop.lam
-    lam_max = 0.0
-    for i in range(lam.size):
-        if abs(lam[i]) > lam_max:
-            lam_max = abs(lam[i])
-    panels = int(lam_max * tau / ENERGY_PANEL_ANGLE) + 1
+def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, lam_max, work):
+    """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by Gauss–Legendre on
+    the exact solution (``power_row``: the OUT_POWER row, ``Vvel`` the velocity rows of V,
+    ``lam_max`` the phase's largest |λ|): 4 nodes where the fastest product of two
+    coordinates turns by at most :data:`QUADRATURE_ANGLES` [0] radians, else 8 on each panel
+    of at most [1] radians."""
+    angle = 2.0 * lam_max * tau
+    panels = 1
+    if angle <= QUADRATURE_ANGLES[0]:
+        nodes, weights = GAUSS_4
+    else:
+        nodes, weights = GAUSS_8
+        panels = int(angle / QUADRATURE_ANGLES[1]) + 1
     width = tau / panels
     w_in = 0.0
     w_d = 0.0
@@ -50,32 +69,47 @@ def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, node
     return w_in, w_d, abs(w_in)
 
 
-@njit(cache=True)
-def form_work(hold, form, band, y, u0, u1, sgn, z):
-    """∫ input power, ∫ damping power and |∫ input power| over one nominal step from y, in
-    closed form: the Step's forms of ``z = [Re y_1, Im y_1, …, u_0, u_1, s]``
-    (:func:`~rockflex.engine.coefficients.work_forms`; row r of the damping form's coordinate
-    block read within ``band[:, r]``; ``z`` the scratch of the coordinates)."""
-    n = band.shape[1]
-    for j in range(n >> 1):               # z ← [Re y_1, Im y_1, …]: the coordinates of the forms
-        z[2 * j] = y[j].real
-        z[2 * j + 1] = y[j].imag
+@njit(cache=True, forceinline=True)
+def form_work(hold, Q, coupled, z, v, u0, u1, sgn):
+    """∫ input power, ∫ damping power and |∫ input power| over one nominal step, in closed
+    form: the Step's forms of ``[z, u_0, u_1, s]``, ``z = [Re y_1, Im y_1, …]`` the phase's
+    live coordinates at the step's start (the complex y read as floats;
+    :func:`~rockflex.engine.coefficients.work_forms`); ``v`` scratch of z's size.
+
+    The damping work is ``zᵀQ_zz z + 2 zᵀQ_zu u + uᵀQ_uu u``. An uncoupled phase (rest: its
+    modes' velocities are independent) reads Q_zz in its 2×2 diagonal blocks, O(m); a coupled one
+    forms ``v = Q_zz z + 2 Q_zu u`` column by column (each column an independent multiply-add
+    over the rows, which the compiler vectorizes), O(m²), then ``z·v``."""
+    n = z.size
     f = hold.shape[1] - 3
     p0 = hold[0, f] * u0 + hold[0, f + 1] * u1 + hold[0, f + 2] * sgn
     p1 = hold[1, f] * u0 + hold[1, f + 1] * u1 + hold[1, f + 2] * sgn
-    w_d = 0.0
-    for r in range(n):
-        row = form[r]
-        zr = z[r]
-        p0 += hold[0, r] * zr
-        p1 += hold[1, r] * zr
-        acc = 2.0 * (row[f] * u0 + row[f + 1] * u1 + row[f + 2] * sgn)
-        for c in range(band[0, r], band[1, r]):
-            acc += row[c] * z[c]
-        w_d += zr * acc
-    Qf0, Qf1, Qf2 = form[f], form[f + 1], form[f + 2]
-    w_d += (Qf0[f] * u0 + 2.0 * (Qf0[f + 1] * u1 + Qf0[f + 2] * sgn)) * u0
+    Qf0, Qf1, Qf2 = Q[f], Q[f + 1], Q[f + 2]
+    w_d = (Qf0[f] * u0 + 2.0 * (Qf0[f + 1] * u1 + Qf0[f + 2] * sgn)) * u0
     w_d += (Qf1[f + 1] * u1 + 2.0 * Qf1[f + 2] * sgn) * u1 + Qf2[f + 2] * sgn * sgn
+    h0, h1 = hold[0], hold[1]
+    if coupled:
+        for r in range(n):
+            v[r] = 2.0 * (Qf0[r] * u0 + Qf1[r] * u1 + Qf2[r] * sgn)
+        for c in range(n):
+            zc = z[c]
+            col = Q[c]
+            for r in range(n):
+                v[r] += col[r] * zc
+        for r in range(n):
+            zr = z[r]
+            w_d += zr * v[r]
+            p0 += h0[r] * zr
+            p1 += h1[r] * zr
+    else:
+        for j in range(n >> 1):
+            a, b = 2 * j, 2 * j + 1
+            x, y = z[a], z[b]
+            qa, qb = Q[a], Q[b]
+            w_d += (x * (qa[a] * x + 2.0 * (qa[b] * y + Qf0[a] * u0 + Qf1[a] * u1 + Qf2[a] * sgn))
+                    + y * (qb[b] * y + 2.0 * (Qf0[b] * u0 + Qf1[b] * u1 + Qf2[b] * sgn)))
+            p0 += h0[a] * x + h0[b] * y
+            p1 += h1[a] * x + h1[b] * y
     w_in = u0 * p0 + u1 * p1
     return w_in, w_d, abs(w_in)
 

@@ -193,7 +193,7 @@ def phase_views(phases, step, buf, nk, p):
     nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m], step.accel[p, :m],
                      step.accel_ground[p], step.accel_pivot[p], phases.mo_rate_row[REST, :m],
                      phases.mo_rate_beta[REST])
-    ev = EnergyView(step.hold[p], step.damping[p], step.band[p, :, :2 * m], phases.V[p, nk:, :m])
+    ev = EnergyView(step.hold[p], step.damping[p], step.coupled[p], step.lam_max[p], phases.V[p, nk:, :m])
     return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0,
                      phases.out_ground[p], phases.out_pivot[p])
 
@@ -228,7 +228,7 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
     roof1 += ph.ground[OUT_ROOF] * u1 + ph.pivot[OUT_ROOF] * sgn
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
     if buf.energy:
-        add_work(buf.work, form_work(ev.hold, ev.damping, ev.band, ws.y, u0, u1, sgn, ws.form))
+        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn))
     for i in range(m):
         ws.y[i] = ws.ynew[i]
     return True, mode, g1, r1, th1, roof1, vb1
@@ -349,7 +349,7 @@ def finish_substep(ph, c, inertia, step, buf, p, sgn, tau, uc, slope, u1):
     y = ws.y
     if buf.energy:
         add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.Vvel, sgn, y, tau, uc, slope,
-                                             inertia.damping, step.nodes, step.weights, ws.work))
+                                             inertia.damping, ev.lam_max, ws.work))
     for i in range(m):
         y[i] = ws.ynew[i]
     if p == REST:
@@ -367,7 +367,7 @@ def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, 
     ws, x, sgn = buf.workspace, buf.state, mode.pivot
     if buf.energy:
         add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.Vvel, sgn, ws.y, t_ev, uc, slope,
-                                             inertia.damping, step.nodes, step.weights, ws.work))
+                                             inertia.damping, ev.lam_max, ws.work))
     if not at_event:
         advance(prop, sgn, ws.y, t_ev, uc, slope, ws.ynew)
     to_state(ph.V, ws.ynew, x)

@@ -32,15 +32,15 @@ def exp_phi(z):
     """eᶻ, φ₁(z), φ₂(z) without cancellation near z = 0: there φ₂ by Horner's rule with
     as many terms as |z| needs for full precision (|z|ᵗ/(t+2)! < 1e-17), then
     φ₁ = 1 + z φ₂ and eᶻ = 1 + z φ₁."""
-    r = abs(z)
-    if r < 1.0:
-        if r > 0.25:
+    r2 = z.real * z.real + z.imag * z.imag      # |z|², compared with the squared bounds
+    if r2 < 1.0:
+        if r2 > 0.0625:                           # |z| > 0.25
             top = 17
-        elif r > 0.05:
+        elif r2 > 2.5e-3:                         # |z| > 0.05
             top = 12
-        elif r > 5e-3:
+        elif r2 > 2.5e-5:                         # |z| > 5e-3
             top = 8
-        elif r > 1e-4:
+        elif r2 > 1e-8:                           # |z| > 1e-4
             top = 5
         else:
             top = 3

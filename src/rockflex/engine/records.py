@@ -68,8 +68,8 @@ class Step(NamedTuple):
     """One nominal step of length ``h`` in each phase, precomputed
     (:func:`~rockflex.engine.coefficients.nominal_step`): ``y ← E y + C0 u_0 + C1 u_1 + s CC``;
     the step's input and damping work as quadratic forms of ``z = [Re y_1, Im y_1, …, u_0, u_1, s]``
-    (:func:`~rockflex.engine.coefficients.work_forms`; empty without energy); and the Gauss
-    rule of the general path's energy quadrature."""
+    (:func:`~rockflex.engine.coefficients.work_forms`; empty without energy); and each phase's
+    fastest rate, which picks the general path's energy quadrature."""
 
     h: float                 # nominal step [s]
     E: np.ndarray            # (2, m) complex
@@ -80,10 +80,9 @@ class Step(NamedTuple):
     accel_ground: np.ndarray  # (2,) (coefficients.theta_acceleration; zero in a dense phase)
     accel_pivot: np.ndarray  # (2,)
     hold: np.ndarray         # (2, 2, 2m+3): the input work is u_0 hold[p, 0]·z + u_1 hold[p, 1]·z
-    damping: np.ndarray      # (2, 2m+3, 2m+3): the damping form Q (its coordinate block a doubled triangle)
-    band: np.ndarray         # (2, 2, 2m) int64: row r of its coordinate block is read in columns [lo, hi)
-    nodes: np.ndarray        # (4,) Gauss–Legendre nodes on [−1, 1]
-    weights: np.ndarray      # (4,) their weights
+    damping: np.ndarray      # (2, 2m+3, 2m+3): the symmetric damping form Q (the work zᵀ Q z)
+    coupled: np.ndarray      # (2,) int64: 1 where Q couples the coordinates, 0 where it is 2×2-diagonal
+    lam_max: np.ndarray      # (2,) the largest |λ| of each phase (the general path's quadrature rule)
 
 
 class Events(NamedTuple):
@@ -102,7 +101,8 @@ class Workspace(NamedTuple):
     ynew: np.ndarray         # ... at the end of the (sub)step or at its event
     work: np.ndarray         # scratch of the guard and energy evaluations
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
-    form: np.ndarray         # (2m,) float: [Re y_1, Im y_1, …] (the energy balance's work forms)
+    flat: np.ndarray         # (2m,) float: y read as [Re y_1, Im y_1, …] (the same memory)
+    form: np.ndarray         # (2m,) float: scratch of the energy balance's work forms
 
 
 class Buffers(NamedTuple):
@@ -154,7 +154,8 @@ class EnergyView(NamedTuple):
 
     hold: np.ndarray         # (2, 2m+3) the input-work rows
     damping: np.ndarray      # (2m+3, 2m+3) the damping form
-    band: np.ndarray         # (2, 2m') where its rows start and end
+    coupled: int             # it couples the coordinates (else 2×2-diagonal)
+    lam_max: float           # the phase's largest |λ|
     Vvel: np.ndarray         # (k+1, m') velocity rows of V (ż = Re(Vvel y))
 
 
@@ -210,7 +211,8 @@ def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: b
     """Zeroed :class:`Buffers` for a record of ``samples`` samples, ``m`` coordinates, state
     size ``n`` and room for ``cap`` events."""
     events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
-    workspace = Workspace(*(np.zeros(m, complex) for _ in range(4)), np.zeros(2 * m))
+    y, ynew, work, zero = (np.zeros(m, complex) for _ in range(4))
+    workspace = Workspace(y, ynew, work, zero, y.view(np.float64), np.zeros(2 * m))
     kept = samples if store else 1
     return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
                    np.array([0.0, 0.0, 0.0, 0.0, -1.0]), np.zeros(3, np.int64), np.zeros(4), workspace, 0.0)
