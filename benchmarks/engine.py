@@ -1,13 +1,14 @@
 """Engine benchmark, side by side in one process (medians of interleaved repeats):
 
-1. the default call (series and energy on) against the energy-off call, steps/s, on El
-   Centro repeated 20× and on a 3,000 s band-limited noise record at 0.35 g (heavy rocking),
-   for the surrogate (k = 1) and the full 10-story model of both section-4 systems
-   (target: default ≤ 1.3× energy-off);
+1. the default call (series and energy on) against the energy-off call (``energy=False``,
+   its series still on: *def/eoff*, target ≤ 1.3) and against the peaks-only call (series and
+   energy off: *def/peaks*), steps/s, on El Centro repeated 20× and on a 3,000 s band-limited
+   noise record at 0.35 g (heavy rocking), for the surrogate (k = 1) and the full 10-story
+   model of both section-4 systems;
 2. each beside its floor: a tight compiled loop doing only one complex multiply-add per
    carried coordinate plus the input terms per step — the fraction of the floor reached;
-3. the energy-off engine against another rockflex (``--baseline SRC``, e.g. the ``src`` of a
-   worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster);
+3. the peaks-only engine against another rockflex's (``--baseline SRC``, e.g. the ``src`` of
+   a worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster);
 4. the full 10-story model's default call against the solve_ivp reference
    (tests/reference.py) on the same two records (target ≥ 1000×). The reference runs on the
    first ``--reference-seconds`` of each record and its time is scaled to the whole record
@@ -92,15 +93,16 @@ def floor_seconds(hs, rec, repeats):
 
 
 def speed_table(recs, repeats, baseline):
-    print(f"{'record':20s} {'system':20s} {'model':9s} {'default/s':>10s} {'off/s':>10s} {'def/off':>8s} "
-          f"{'floor/s':>10s} {'off/floor':>9s} {'def/floor':>9s}"
-          + (f" {'base/off':>9s} {'base/thr':>9s}" if baseline else ""))
+    print(f"{'record':20s} {'system':20s} {'model':9s} {'default/s':>10s} {'eoff/s':>10s} {'peaks/s':>10s} "
+          f"{'def/eoff':>8s} {'def/peaks':>9s} {'floor/s':>10s} {'peaks/floor':>11s} {'def/floor':>9s}"
+          + (f" {'base/peaks':>10s} {'base/thr':>9s}" if baseline else ""))
     for rname, rec in recs.items():
         for name in SYSTEMS:
             s = rf.load_system(name)
             for label, k in (("surrogate", 1), ("full", s.building.stories)):
                 hs = rf.HybridSystem(s, k)
                 fns = {"default": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=True, energy=True),
+                       "eoff": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=True, energy=False),
                        "off": lambda hs=hs, rec=rec: RUN_HYBRID(hs, rec, series=False, energy=False)}
                 if baseline:
                     mod = baseline
@@ -115,9 +117,10 @@ def speed_table(recs, repeats, baseline):
                 t_floor = floor_seconds(hs, rec, repeats)
                 steps = rec.npts - 1
                 line = (f"{rname:20s} {name:20s} {label:9s} {steps / t['default']:10.3g} "
-                        f"{steps / t['off']:10.3g} {t['default'] / t['off']:8.2f} {steps / t_floor:10.3g} "
-                        f"{t_floor / t['off']:9.2f} {t_floor / t['default']:9.2f}")
-                ratios = f" {t['base'] / t['off']:9.2f} {t['base'] / t['thr']:9.2f}" if baseline else ""
+                        f"{steps / t['eoff']:10.3g} {steps / t['off']:10.3g} {t['default'] / t['eoff']:8.2f} "
+                        f"{t['default'] / t['off']:9.2f} {steps / t_floor:10.3g} "
+                        f"{t_floor / t['off']:11.2f} {t_floor / t['default']:9.2f}")
+                ratios = f" {t['base'] / t['off']:10.2f} {t['base'] / t['thr']:9.2f}" if baseline else ""
                 print(line + ratios, flush=True)
 
 
@@ -163,8 +166,8 @@ def main(argv=None):
     recs = records(args.copies)
     baseline = load_baseline(args.baseline) if args.baseline else None
     print(f"steps/s, medians of {args.repeats} interleaved repeats; default = series and energy on; "
-          "off = series and energy off"
-          + ("; base = the baseline's energy-off call; thr = ours, energy off, under"
+          "eoff = energy off (series on); peaks = series and energy off"
+          + ("; base = the baseline's peaks-only call; thr = ours, peaks only, under"
              " overturning='threshold' (the baseline's rule)" if baseline else ""))
     speed_table(recs, args.repeats, baseline)
     if not args.no_reference:

@@ -33,7 +33,7 @@ INTERIOR_SCAN = 16
 (:func:`first_crossing`)."""
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def guard(gk, rows, c, sgn, y, u):
     """Value of guard ``gk`` in state y with ground acceleration u: uplift left
     ``M_o − M_r``, uplift right ``−M_o − M_r``, impact ``−sθ``, overturn ``sθ − θ_ov``."""
@@ -47,7 +47,7 @@ def guard(gk, rows, c, sgn, y, u):
     return sgn * th - c.theta_bound
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def guard_rate(gk, rows, prop, c, sgn, y, u, slope):
     """Time derivative of guard ``gk`` (ü_g rising at ``slope``)."""
     if gk == GUARD_UPLIFT_LEFT:
@@ -60,7 +60,7 @@ def guard_rate(gk, rows, prop, c, sgn, y, u, slope):
     return sgn * thd
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def guard_at(gk, rows, prop, c, sgn, y0, tau, uc, slope, work):
     """Guard ``gk`` a time τ into the (sub)step (``work`` ← the state there)."""
     advance(prop, sgn, y0, tau, uc, slope, work)
@@ -99,7 +99,7 @@ def locate(gk, rows, prop, c, sgn, y0, uc, slope, lo, glo, hi, ghi, work):
     return hi
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def predicted_return(rows, prop, c, sgn, y0, uc, slope):
     """``t_r = −2θ̇₀/θ̈₀``, where θ ≈ θ̇₀t + θ̈₀t²/2 of an excursion that leaves θ = 0
     (``s·θ̇₀ > 0``) and is pulled back (``s·θ̈₀ < 0``) returns to zero; −1 if it is not."""
@@ -220,7 +220,7 @@ def bounce_return(rows, prop, c, sgn, y0, tau, uc, slope, work):
     return -1.0, False
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def hermite_may_cross(g0, r0, g1, r1, h):
     """Can a guard that is ≤ 0 at both ends of a step of length h cross zero inside it?
     Only with an interior maximum (rising at the start, falling at the end) high enough."""

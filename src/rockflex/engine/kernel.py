@@ -19,7 +19,10 @@ peaks and the work are accumulated by one helper each (:func:`update_peaks`,
 Speed. Every array is a borrowed view (:mod:`.borrow`) of the caller's records, so no
 reference counting is left in the loop. The steps taken at every sample are inlined
 into :func:`run` (``forceinline``; a call would pass their records' dozens of array
-structs); the steps taken at events are calls, which keeps the compiled loop small.
+structs); the steps taken at events are calls, which keeps the compiled loop small, and the
+small functions they are made of (the propagation, the guards and their rates) are inlined into
+them: as calls they cost more than their work (a general step of the 2DOF at rest took 1.3 µs
+with them as calls, 0.7 µs inlined).
 """
 from __future__ import annotations
 
@@ -287,7 +290,7 @@ def next_event(ph, c, ws, mode, tau, uc, slope, u1):
     return t_ev, g_ev, at_event, graze, mode
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def next_uplift(rows, prop, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     """At rest: ynew ← the state at τ, and the earliest crossing of the armed uplift
     guards, (time or −1, Guard or −1, armed). Disarmed guards (after a graze) re-arm once
@@ -307,7 +310,7 @@ def next_uplift(rows, prop, c, armed, sgn, y, ynew, work, tau, uc, slope, u1):
     return t_ev, g_ev, armed
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def next_rocking_event(rows, prop, c, sgn, fresh, lifted, y, ynew, work, m, tau, uc, slope, u1):
     """Rocking: the earliest crossing of the impact and overturning guards, (time or −1,
     Guard or −1, ynew at the event), ynew ← the state at τ or at the event. A rocking

@@ -93,7 +93,7 @@ def advance_dense(Z, sgn, y0, tau, uc, slope, out):
         out[i] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def advance(prop, sgn, y0, tau, uc, slope, out):
     """out ← y(τ) from y0 by the phase's :class:`~rockflex.engine.records.Propagator`
     (see the module docstring); a dense phase by :func:`advance_dense`."""
@@ -115,7 +115,7 @@ def dot_re(o, y):
     return acc
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def dot_re_rate(o, prop, sgn, y, u):
     """Re(o · ẏ) with ẏ = λ y + β u + s γ (a dense phase: ẏ = A y + b_g u + s b_r)."""
     lam, beta, gam, Zp = prop
