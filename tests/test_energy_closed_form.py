@@ -91,7 +91,7 @@ def test_general_path_quadrature_equals_an_independent_integration(name, p):
     lam_max = step.lam_max[p]
     assert lam_max == np.abs(ph.lam[p, :m]).max()
     gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
-    prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)))
+    prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
     rng = np.random.default_rng(11 + p)
     scale = np.concatenate([np.full(nk, 1e-3), np.full(nk, 1e-2)])
     angles = [0.01 * QUADRATURE_ANGLES[0], 0.5 * (QUADRATURE_ANGLES[0] + QUADRATURE_ANGLES[1]),

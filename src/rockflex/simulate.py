@@ -36,6 +36,7 @@ from .engine.records import (
     Outcome,
     Step,
     contact_record,
+    dense_size,
     empty_buffers,
     inertia_record,
 )
@@ -582,7 +583,7 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         accels = [a * factors[i] if factors[i] != 1.0 else a for a, i in zip(accels, members)]
         starts = np.cumsum([0] + [t.size for t in times])
         buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + max(t.size for t in times) // 4,
-                            False, False)
+                            False, False, dense_size(phases))
         R = len(members)
         peaks, counts = np.zeros((R, 5)), np.zeros((R, 3), np.int64)
         states, ends = np.zeros((R, hs.state_size)), np.zeros((R, phases.lam.shape[1]), complex)
@@ -719,7 +720,8 @@ def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_acc
     step = step_coefficients(hs, h0, energy)
     cap = 1024 + t.size // 4              # events; grown (and the run repeated) if too few
     while True:
-        buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy))
+        buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy),
+                            dense_size(phases))
         if start is not None:
             buf.workspace.y[:] = start[0]
             buf = buf._replace(start_pivot=float(start[1]))

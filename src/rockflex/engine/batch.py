@@ -15,6 +15,7 @@ from __future__ import annotations
 from numba import njit
 
 from .kernel import run
+from .propagation import copy_into
 from .records import PEAK_LIFT_OFF_TIME
 
 __all__ = ["run_batch", "reset_buffers", "OUTCOME_STATUS", "OUTCOME_EVENTS", "OUTCOME_SAMPLES",
@@ -49,7 +50,7 @@ def reset_buffers(buf, n_events):
     ws.form[:] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)      # no reference counts, as in kernel.run
 def run_batch(time, accel, starts, phases, contact, inertia, step, buffers, peaks, counts, states, ends,
               outcomes, last_event):
     """Integrate records r = 0 … R−1, samples ``starts[r]:starts[r+1]`` of ``time`` and
@@ -65,10 +66,10 @@ def run_batch(time, accel, starts, phases, contact, inertia, step, buffers, peak
         a, b = starts[r], starts[r + 1]
         out = run(time[a:b], accel[a:b], phases, contact, inertia, step, buffers)
         n_ev = out.n_events
-        peaks[r, :] = buffers.peaks
-        counts[r, :] = buffers.counts
-        states[r, :] = buffers.state
-        ends[r, :] = buffers.workspace.y
+        copy_into(peaks[r], buffers.peaks)
+        copy_into(counts[r], buffers.counts)
+        copy_into(states[r], buffers.state)
+        copy_into(ends[r], buffers.workspace.y)
         outcomes[r, OUTCOME_STATUS] = out.status
         outcomes[r, OUTCOME_EVENTS] = out.n_events
         outcomes[r, OUTCOME_SAMPLES] = out.n_samples

@@ -21,8 +21,9 @@ from numba import njit
 
 from ..model.first_order_hold import TINY
 
-__all__ = ["EXPM_TERMS", "exp_phi", "expm", "advance_dense", "advance", "dot_re", "dot_re_rate", "to_state",
-           "to_modal", "fast_step_outputs", "flush_tiny_parts"]
+__all__ = ["EXPM_TERMS", "exp_phi", "matmul_into", "expm", "advance_dense", "advance", "dot_re",
+           "dot_re_rate", "to_state",
+           "to_modal", "fast_step_outputs", "copy_into", "flush_tiny_parts"]
 
 _INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(18)])   # φ₂ = Σ zᵐ/(m+2)!
 
@@ -60,32 +61,58 @@ EXPM_TERMS = 18
 
 
 @njit(cache=True)
-def expm(Z, tau):
-    """exp(Zτ) by scaling and squaring of its Taylor series (Horner's rule)."""
+def matmul_into(A, B, out):
+    """out ← A B (square, out apart from A and B): the kernel allocates nothing."""
+    n = A.shape[0]
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = 0.0
+        for k in range(n):
+            a = A[i, k]
+            for j in range(n):
+                out[i, j] += a * B[k, j]
+
+
+@njit(cache=True)
+def expm(Z, tau, scratch):
+    """scratch[0] ← exp(Zτ) by scaling and squaring of its Taylor series (Horner's rule);
+    ``scratch`` (3, n, n) is its workspace (the kernel allocates nothing)."""
     n = Z.shape[0]
+    F, X, T = scratch[0], scratch[1], scratch[2]
     norm = 0.0
     for i in range(n):
-        norm = max(norm, np.abs(Z[i]).sum() * tau)
+        row = 0.0
+        for j in range(n):
+            row += abs(Z[i, j])
+        norm = max(norm, row * tau)
     squarings = 0
     while norm > 0.5:
         norm *= 0.5
         squarings += 1
-    X = Z * (tau / 2.0**squarings)
-    eye = np.eye(n)
-    F = eye.copy()
+    scale = tau / 2.0**squarings
+    for i in range(n):
+        for j in range(n):
+            X[i, j] = Z[i, j] * scale
+            F[i, j] = 1.0 if i == j else 0.0
     for term in range(EXPM_TERMS, 0, -1):       # F ← I + X F / term
-        F = eye + (X @ F) / term
+        matmul_into(X, F, T)
+        for i in range(n):
+            for j in range(n):
+                F[i, j] = (1.0 if i == j else 0.0) + T[i, j] / term
     for _ in range(squarings):
-        F = F @ F
-    return F
+        matmul_into(F, F, T)
+        for i in range(n):
+            for j in range(n):
+                F[i, j] = T[i, j]
 
 
 @njit(cache=True)
-def advance_dense(Z, sgn, y0, tau, uc, slope, out):
+def advance_dense(Z, scratch, sgn, y0, tau, uc, slope, out):
     """out ← x(τ) of a dense phase (y = x): the exponential of its augmented matrix
-    ``Z`` acting on ``[x, ü_g, ü_g', s]`` (the expm fallback)."""
+    ``Z`` acting on ``[x, ü_g, ü_g', s]`` (the expm fallback; ``scratch`` its workspace)."""
     n = Z.shape[0] - 3
-    F = expm(Z, tau)
+    expm(Z, tau, scratch)
+    F = scratch[0]
     for i in range(n):
         acc = F[i, n] * uc + F[i, n + 1] * slope + F[i, n + 2] * sgn
         for j in range(n):
@@ -97,9 +124,9 @@ def advance_dense(Z, sgn, y0, tau, uc, slope, out):
 def advance(prop, sgn, y0, tau, uc, slope, out):
     """out ← y(τ) from y0 by the phase's :class:`~rockflex.engine.records.Propagator`
     (see the module docstring); a dense phase by :func:`advance_dense`."""
-    lam, beta, gam, Z = prop
+    lam, beta, gam, Z, scratch = prop
     if Z.shape[0] > 0:
-        advance_dense(Z, sgn, y0, tau, uc, slope, out)
+        advance_dense(Z, scratch, sgn, y0, tau, uc, slope, out)
         return
     for i in range(lam.size):
         ez, p1, p2 = exp_phi(lam[i] * tau)
@@ -118,7 +145,7 @@ def dot_re(o, y):
 @njit(cache=True, forceinline=True)
 def dot_re_rate(o, prop, sgn, y, u):
     """Re(o · ẏ) with ẏ = λ y + β u + s γ (a dense phase: ẏ = A y + b_g u + s b_r)."""
-    lam, beta, gam, Zp = prop
+    lam, beta, gam, Zp, _ = prop
     acc = 0.0
     if Zp.shape[0] > 0:
         n = Zp.shape[0] - 3
@@ -170,6 +197,14 @@ def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
         c += rc[i].real * v.real - rc[i].imag * v.imag
         d += rd[i].real * v.real - rd[i].imag * v.imag
     return a, b, c, d
+
+
+@njit(cache=True, forceinline=True)
+def copy_into(out, a):
+    """out[:] ← a, entry by entry (the kernel runs without numba's runtime, whose slice
+    assignment it would need)."""
+    for i in range(a.size):
+        out[i] = a[i]
 
 
 @njit(cache=True)

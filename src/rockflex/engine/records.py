@@ -13,9 +13,10 @@
 - :class:`Outcome`: what :func:`~rockflex.engine.kernel.run` returns.
 
 numba compiles a namedtuple into a struct of its fields. The caller allocates every
-array (:func:`empty_buffers`) and holds it for the duration of the run, so the kernel
-works on borrowed views of them (:mod:`~rockflex.engine.borrow`). The small arrays of
-:class:`Buffers` are indexed by the named constants below.
+array (:func:`empty_buffers`, scratch space included) and holds it for the duration of the
+run, so the kernel allocates nothing and runs without numba's runtime (no reference counts;
+:func:`~rockflex.engine.kernel.run`). The small arrays of :class:`Buffers` are indexed by
+the named constants below.
 """
 from __future__ import annotations
 
@@ -27,8 +28,8 @@ from ..model.hybrid import HybridSystem, Phases
 
 __all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffers", "Propagator",
            "NominalView", "EnergyView", "PhaseView", "Mode", "Outcome", "contact_record", "inertia_record",
-           "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS",
-           "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
+           "dense_size", "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS",
+           "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
 
 # Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants;
 # the least s·θ̈ [rad/s²] over the rocking samples and events (0: at rest the contacts carry the
@@ -103,6 +104,7 @@ class Workspace(NamedTuple):
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
     flat: np.ndarray         # (2m,) float: y read as [Re y_1, Im y_1, …] (the same memory)
     form: np.ndarray         # (2m,) float: scratch of the energy balance's work forms
+    dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
 
 class Buffers(NamedTuple):
@@ -131,6 +133,7 @@ class Propagator(NamedTuple):
     beta: np.ndarray         # (m',) ü_g weights
     gam: np.ndarray          # (m',) pivot weights (zero at rest)
     Z: np.ndarray            # augmented matrix of a dense phase, or (0, 0)
+    scratch: np.ndarray      # (3, N, N) the workspace of its exponential (Workspace.dense)
 
 
 class NominalView(NamedTuple):
@@ -160,7 +163,8 @@ class EnergyView(NamedTuple):
 
 
 class PhaseView(NamedTuple):
-    """Everything the loop reads of the current phase (borrowed views, taken at a phase change)."""
+    """Everything the loop reads of the current phase (views of the caller's arrays, taken at a
+    phase change)."""
 
     V: np.ndarray            # (n, m) x = Re(V y)
     rows: np.ndarray         # (6, m') output rows (OutputRow)
@@ -207,12 +211,20 @@ def inertia_record(hs: HybridSystem) -> Inertia:
     return Inertia(*(np.ascontiguousarray(a) for a in (hs.M, hs.damping_diag, hs.lever)))
 
 
-def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool) -> Buffers:
+def dense_size(phases: Phases) -> int:
+    """The size of the augmented matrix of a dense phase of ``phases`` (0: none is dense)."""
+    return max(phases.Z_rest.shape[0], phases.Z_rock.shape[0])
+
+
+def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool,
+                  dense: int = 0) -> Buffers:
     """Zeroed :class:`Buffers` for a record of ``samples`` samples, ``m`` coordinates, state
-    size ``n`` and room for ``cap`` events."""
+    size ``n``, room for ``cap`` events and the exponential of a dense phase's augmented
+    matrix of size ``dense`` (0: none is dense)."""
     events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
     y, ynew, work, zero = (np.zeros(m, complex) for _ in range(4))
-    workspace = Workspace(y, ynew, work, zero, y.view(np.float64), np.zeros(2 * m))
+    workspace = Workspace(y, ynew, work, zero, y.view(np.float64), np.zeros(2 * m),
+                          np.zeros((3, dense, dense)))
     kept = samples if store else 1
     return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
                    np.array([0.0, 0.0, 0.0, 0.0, -1.0]), np.zeros(3, np.int64), np.zeros(4), workspace, 0.0)

@@ -17,7 +17,7 @@ from numba import njit
 from ..model.hybrid import REST, RESTITUTION, ROCK, VVEL
 from .energy import kinetic
 from .events import EV_IMPACT, EV_OVERTURN, EV_REST, EV_UPLIFT, GUARD_UPLIFT_LEFT
-from .propagation import dot_re, dot_re_rate, to_modal, to_state
+from .propagation import copy_into, dot_re, dot_re_rate, to_modal, to_state
 from .records import COUNT_IMPACTS, COUNT_UPLIFTS, WORK_IMPACT_LOSS, Mode
 
 __all__ = ["record_event", "uplift_pivot", "lift_off", "undo_uplift", "overturn", "impact", "come_to_rest"]
@@ -31,7 +31,7 @@ def record_event(events, n_ev, t, kind, pivot, x):
     events.kind[n_ev] = kind
     events.pivot[n_ev] = pivot
     if events.state.shape[0] > 1:          # states are kept only with the time series
-        events.state[n_ev, :] = x
+        copy_into(events.state[n_ev], x)
     return n_ev + 1
 
 
