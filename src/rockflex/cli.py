@@ -86,22 +86,21 @@ def _convert_plainly(params) -> None:
         param._runtime_param = _PlainParam(parameter_info=info, annotation=desc.annotation)
 
 
-class PlainCommand(TyperCommand):
-    """A rockflex command: typer's, its plain parameters converted without pydantic
-    (:func:`_convert_plainly`)."""
+class _PlainParameters:
+    """Mixed into a typer command or group: its plain parameters converted without
+    pydantic (:func:`_convert_plainly`) before it parses its arguments."""
 
     def parse_args(self, ctx, args):
         _convert_plainly(self.get_params(ctx))
         return super().parse_args(ctx, args)
 
 
-class PlainGroup(TyperGroup):
-    """The ``rockflex`` group: typer's, its options (``--version``, completion) converted
-    without pydantic (:func:`_convert_plainly`)."""
+class PlainCommand(_PlainParameters, TyperCommand):
+    """A rockflex command."""
 
-    def parse_args(self, ctx, args):
-        _convert_plainly(self.get_params(ctx))
-        return super().parse_args(ctx, args)
+
+class PlainGroup(_PlainParameters, TyperGroup):
+    """The ``rockflex`` group (its options: ``--version``, completion)."""
 
 
 app = typer.Typer(cls=PlainGroup, add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,

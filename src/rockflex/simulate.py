@@ -39,6 +39,7 @@ from .engine.records import (
     dense_size,
     empty_buffers,
     inertia_record,
+    new_workspace,
 )
 from .errors import InputError
 from .model import contact as contact_model
@@ -576,7 +577,6 @@ def run_records(hs: HybridSystem, records, factors=None, *,
     theta_bound = overturning_rule.bound(hs, rule)
     contact = contact_record(hs, theta_bound, contact_model.lift_off_acceleration(hs.system))
     inertia = inertia_record(hs)
-    levers = np.array(list(contact_model.contact_levers(hs.system).values()))
     for h0, members in groups.items():
         times = [np.ascontiguousarray(records[i].time, dtype=float) for i in members]
         accels = [np.ascontiguousarray(records[i].acceleration, dtype=float) for i in members]
@@ -601,9 +601,8 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         out["impacts"][idx] = counts[:, COUNT_IMPACTS]
         out["warned"][idx] = bool(hs.notes)
         out["lifted_off"][idx] = peaks[:, PEAK_LIFT_OFF_TIME] >= 0.0
-        # each contact's reaction over its weight, 1 + L s·θ̈/g (model.contact.reactions), the least
-        reactions = 1.0 + levers[None, :] * peaks[:, PEAK_REACTION, None] / G
-        out["pivot_reaction_min"][idx] = reactions.min(axis=1)
+        reactions = contact_model.reactions(hs.system, peaks[:, PEAK_REACTION])    # the least of them
+        out["pivot_reaction_min"][idx] = np.min(list(reactions.values()), axis=0)
         decided = overturned | (overturning_rule.surely_safe(hs, states) if rule == "free-motion" else True)
         for r in np.flatnonzero(~decided | (outcomes[:, OUTCOME_STATUS] != OK)):
             if outcomes[r, OUTCOME_STATUS] != OK:
@@ -631,8 +630,7 @@ per-analysis results)."""
 def _batch_run(buf, peaks, counts, state, end, samples, pivot):
     """A batch's run of a record that did not overturn as :func:`_integrate` returns one
     (its events dropped: a batch keeps none), to be continued by a tail."""
-    y = end.copy()
-    ws = buf.workspace._replace(y=y, ynew=np.zeros_like(end), flat=y.view(np.float64))
+    ws = new_workspace(end.size, buf.workspace.dense.shape[1], y=end.copy())
     events = type(buf.events)(*(np.zeros((0,) + f.shape[1:], f.dtype) for f in buf.events))
     run = buf._replace(events=events, state=state.copy(), peaks=peaks.copy(), counts=counts.copy(),
                        work=np.zeros_like(buf.work), workspace=ws)

@@ -81,20 +81,19 @@ GO_ON = -1
 
 
 @njit(cache=True, _nrt=False)      # no reference counts: every array is the caller's
-def run(time, accel, phases, contact, inertia, step, buffers):
+def run(time, accel, phases, contact, inertia, step, buf):
     """Integrate one record.
 
     time, accel : (samples,) [s], [m/s²]; the ground acceleration is linear between samples
     phases : :class:`~rockflex.model.hybrid.Phases`; contact : :class:`~rockflex.engine.records.Contact`;
         inertia : :class:`~rockflex.engine.records.Inertia`
     step : :class:`~rockflex.engine.records.Step` of the nominal step length ``step.h``
-    buffers : :class:`~rockflex.engine.records.Buffers` (zeroed), filled with the series
+    buf : :class:`~rockflex.engine.records.Buffers` (zeroed), filled with the series
         (when ``store``), the events, the final state, peaks, counts and work
 
     Returns an :class:`~rockflex.engine.records.Outcome`: its status is EVENTS_FULL
-    when ``buffers.events`` is too short (run again with more room), else OK.
+    when ``buf.events`` is too short (run again with more room), else OK.
     """
-    buf = buffers
     y, x = buf.workspace.y, buf.state
     nk = contact.modes + 1
     W_rock = phases.W[ROCK]

@@ -28,8 +28,9 @@ from ..model.hybrid import HybridSystem, Phases
 
 __all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffers", "Propagator",
            "NominalView", "EnergyView", "PhaseView", "Mode", "Outcome", "contact_record", "inertia_record",
-           "dense_size", "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS",
-           "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
+           "dense_size", "new_workspace", "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR",
+           "COUNT_UPLIFTS", "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS",
+           "WORK_IMPACT_LOSS"]
 
 # Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants;
 # the least s·θ̈ [rad/s²] over the rocking samples and events (0: at rest the contacts carry the
@@ -216,15 +217,21 @@ def dense_size(phases: Phases) -> int:
     return max(phases.Z_rest.shape[0], phases.Z_rock.shape[0])
 
 
+def new_workspace(m: int, dense: int = 0, y: np.ndarray | None = None) -> Workspace:
+    """A zeroed :class:`Workspace` of ``m`` coordinates (and a dense phase's scratch of size
+    ``dense``), its state ``y`` the given one if any; ``flat`` reads that state."""
+    y = np.zeros(m, complex) if y is None else y
+    ynew, work, zero = (np.zeros(m, complex) for _ in range(3))
+    return Workspace(y, ynew, work, zero, y.view(np.float64), np.zeros(2 * m), np.zeros((3, dense, dense)))
+
+
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool,
                   dense: int = 0) -> Buffers:
     """Zeroed :class:`Buffers` for a record of ``samples`` samples, ``m`` coordinates, state
     size ``n``, room for ``cap`` events and the exponential of a dense phase's augmented
     matrix of size ``dense`` (0: none is dense)."""
     events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
-    y, ynew, work, zero = (np.zeros(m, complex) for _ in range(4))
-    workspace = Workspace(y, ynew, work, zero, y.view(np.float64), np.zeros(2 * m),
-                          np.zeros((3, dense, dense)))
+    workspace = new_workspace(m, dense)
     kept = samples if store else 1
     return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
                    np.array([0.0, 0.0, 0.0, 0.0, -1.0]), np.zeros(3, np.int64), np.zeros(4), workspace, 0.0)

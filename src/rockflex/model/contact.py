@@ -41,5 +41,6 @@ def lift_off_acceleration(system: RockingSystem) -> float:
 
 
 def reactions(system: RockingSystem, s_theta_ddot: float) -> dict[str, float]:
-    """Each contact's reaction over the weight it carries at a given ``s θ̈`` [rad/s²]."""
+    """Each contact's reaction over the weight it carries at a given ``s θ̈`` [rad/s²] (a
+    number, or an array of them: then an array per contact)."""
     return {name: 1.0 + lever * s_theta_ddot / G for name, lever in contact_levers(system).items()}
