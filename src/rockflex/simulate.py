@@ -545,10 +545,40 @@ class Peaks(NamedTuple):
                    r.uplifts, r.impacts, bool(r.warnings), r.lifted_off, r.pivot_reaction_min)
 
 
+class RecordBatch:
+    """Records laid end to end for the compiled batch, as :func:`run_records` runs them:
+    grouped by nominal step, each group's times and (factored) accelerations in one array.
+    Prepared once and run on many systems (a sweep's chunk runs every system on the same
+    records): laying 44 records of 3,000 samples end to end costs about what a 2DOF
+    system's own set-up does.
+
+    records : Records; factors : (R,) the factor on each record's acceleration (default 1)."""
+
+    def __init__(self, records, factors=None):
+        self.records = list(records)
+        R = len(self.records)
+        self.factors = np.ones(R) if factors is None else np.asarray(factors, dtype=float)
+        groups: dict = {}
+        for i, rec in enumerate(self.records):
+            groups.setdefault(nominal_step_length(np.asarray(rec.time, dtype=float)), []).append(i)
+        self.groups = []                # (h0, members, time, accel, starts, longest record)
+        for h0, members in groups.items():
+            times = [np.ascontiguousarray(self.records[i].time, dtype=float) for i in members]
+            accels = [np.ascontiguousarray(self.records[i].acceleration, dtype=float) for i in members]
+            accels = [a * self.factors[i] if self.factors[i] != 1.0 else a for a, i in zip(accels, members)]
+            starts = np.cumsum([0] + [t.size for t in times])
+            self.groups.append((h0, np.asarray(members), np.concatenate(times), np.concatenate(accels), starts,
+                                max(t.size for t in times)))
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+
 def run_records(hs: HybridSystem, records, factors=None, *,
                 overturning: str = overturning_rule.DEFAULT_RULE) -> dict[str, np.ndarray]:
-    """The peaks of ``records`` (each times its entry of ``factors``, default 1) on one
-    prepared system: ``{field of Peaks: (R,) array}`` (``overturning_time`` NaN where None),
+    """The peaks of ``records`` (each times its entry of ``factors``, default 1; or a
+    :class:`RecordBatch` of them, prepared once for many systems) on one prepared system:
+    ``{field of Peaks: (R,) array}`` (``overturning_time`` NaN where None),
     what ``Peaks.of(run_hybrid(hs, r.scaled(f), series=False, energy=False, warn=False))``
     gives record by record, bit for bit, at a fraction of its cost (a sweep's path).
 
@@ -566,31 +596,22 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         run_batch,
     )
     rule = overturning_rule.check_rule(overturning)
-    R_all = len(records)
-    factors = np.ones(R_all) if factors is None else np.asarray(factors, dtype=float)
-    out = {name: np.zeros(R_all, dtype=dtype) for name, dtype in PEAK_FIELDS.items()}
+    batch = records if isinstance(records, RecordBatch) else RecordBatch(records, factors)
+    out = {name: np.zeros(len(batch), dtype=dtype) for name, dtype in PEAK_FIELDS.items()}
     alone = []                                      # (index, first part or None): run by run_hybrid
-    groups: dict = {}
-    for i, rec in enumerate(records):
-        groups.setdefault(nominal_step_length(np.asarray(rec.time, dtype=float)), []).append(i)
     phases = hs.kernel_arrays()
     theta_bound = overturning_rule.bound(hs, rule)
     contact = contact_record(hs, theta_bound, contact_model.lift_off_acceleration(hs.system))
     inertia = inertia_record(hs)
-    for h0, members in groups.items():
-        times = [np.ascontiguousarray(records[i].time, dtype=float) for i in members]
-        accels = [np.ascontiguousarray(records[i].acceleration, dtype=float) for i in members]
-        accels = [a * factors[i] if factors[i] != 1.0 else a for a, i in zip(accels, members)]
-        starts = np.cumsum([0] + [t.size for t in times])
-        buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + max(t.size for t in times) // 4,
-                            False, False, dense_size(phases))
-        R = len(members)
+    for h0, idx, time, accel, starts, longest in batch.groups:
+        buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + longest // 4, False, False,
+                            dense_size(phases))
+        R = idx.size
         peaks, counts = np.zeros((R, 5)), np.zeros((R, 3), np.int64)
         states, ends = np.zeros((R, hs.state_size)), np.zeros((R, phases.lam.shape[1]), complex)
         outcomes, last = np.zeros((R, OUTCOME_FIELDS), np.int64), np.zeros(R)
-        run_batch(np.concatenate(times), np.concatenate(accels), starts, phases, contact, inertia,
-                  step_coefficients(hs, h0, False), buf, peaks, counts, states, ends, outcomes, last)
-        idx = np.asarray(members)
+        run_batch(time, accel, starts, phases, contact, inertia, step_coefficients(hs, h0, False), buf, peaks,
+                  counts, states, ends, outcomes, last)
         overturned = outcomes[:, OUTCOME_OVERTURNED] != 0
         out["theta_max"][idx] = peaks[:, PEAK_THETA]
         out["roof_displacement_max"][idx] = peaks[:, PEAK_ROOF]
@@ -606,13 +627,14 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         decided = overturned | (overturning_rule.surely_safe(hs, states) if rule == "free-motion" else True)
         for r in np.flatnonzero(~decided | (outcomes[:, OUTCOME_STATUS] != OK)):
             if outcomes[r, OUTCOME_STATUS] != OK:
-                alone.append((members[r], None))
+                alone.append((idx[r], None))
             elif overturning_rule.free_motion(hs, states[r])[0] != overturning_rule.SAFE:
-                alone.append((members[r], _batch_run(buf, peaks[r], counts[r], states[r], ends[r],
-                                                     int(outcomes[r, OUTCOME_SAMPLES]),
-                                                     float(outcomes[r, OUTCOME_PIVOT]))))
+                alone.append((idx[r], _batch_run(buf, peaks[r], counts[r], states[r], ends[r],
+                                                 int(outcomes[r, OUTCOME_SAMPLES]),
+                                                 float(outcomes[r, OUTCOME_PIVOT]))))
     for i, first in alone:                          # undecided runs, with their tails; overflows
-        rec = records[i] if factors[i] == 1.0 else records[i].scaled(factors[i])
+        f = batch.factors[i]
+        rec = batch.records[i] if f == 1.0 else batch.records[i].scaled(f)
         pk = Peaks.of(run_hybrid(hs, rec, series=False, energy=False, warn=False, overturning=rule,
                                  first=first))
         for name in PEAK_FIELDS:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.hybrid import HybridSystem
-from ..simulate import PEAK_FIELDS, LiftOffWarning, Peaks, model_system, run_hybrid, run_records
+from ..simulate import PEAK_FIELDS, LiftOffWarning, Peaks, RecordBatch, model_system, run_hybrid, run_records
 from .collapse import collapse_scale
 from .plan import Plan
 from .spec import build_system
@@ -44,7 +44,8 @@ def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dic
     """The results of chunk ``cid`` of a plan: a dict of 1-D arrays over its units (the
     fields of :func:`fields`). The system is built once per run of units that share it,
     and a response plan's analyses on it run as one batch
-    (:func:`~rockflex.simulate.run_records`; ``batched=False``: one
+    (:func:`~rockflex.simulate.run_records`, on records laid end to end once for every
+    system that runs the same ones; ``batched=False``: one
     :func:`~rockflex.simulate.run_hybrid` call each, the same numbers bit for bit)."""
     start, stop = plan.chunk_range(cid)
     n = stop - start
@@ -54,6 +55,7 @@ def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dic
     sflat = np.ravel_multi_index(idx[:ns], sys_shape) if ns else np.zeros(n, dtype=np.int64)
     load = idx[ns:]
     out = {name: np.zeros(n, dtype=dt) for name, dt in fields(plan).items()}
+    prepared, batch = None, None                    # the loads of the last batch, its RecordBatch
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         j = 0
@@ -65,8 +67,10 @@ def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dic
             if plan.kind == "response":
                 loads = [_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j)]
                 if batched:
-                    peaks = run_records(hs, [records[ri] for ri, _ in loads], [f for _, f in loads],
-                                        overturning=plan.overturning)
+                    if loads != prepared:
+                        prepared = loads
+                        batch = RecordBatch([records[ri] for ri, _ in loads], [f for _, f in loads])
+                    peaks = run_records(hs, batch, overturning=plan.overturning)
                     for name in RESPONSE_FIELDS:
                         out[name][j:stop_j] = peaks[name]
                 else:
