@@ -51,6 +51,9 @@ from .records import (
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
+    WORK_DAMPING,
+    WORK_GROSS,
+    WORK_INPUT,
     EnergyView,
     Mode,
     NominalView,
@@ -78,6 +81,9 @@ EVENT_RESERVE = 3
 
 GO_ON = -1
 """Not a :class:`~rockflex.engine.events.Status`: the run goes on after an event."""
+
+NO_WORK = (0.0, 0.0, 0.0)
+"""The work of a step not taken, or of a run without energy."""
 
 
 @njit(cache=True, _nrt=False)      # no reference counts: every array is the caller's
@@ -140,9 +146,10 @@ def run(time, accel, phases, contact, inertia, step, buf):
                 p = mode.phase
                 ph = phase_views(phases, step, buf, nk, p)
             if tc == 0.0 and nominal and ph.fastable and not mode.fresh and not tried:
-                fast, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, inertia, step, buf, mode,
-                                                                g_prev, r_prev, u0, u1, h, slope)
+                fast, mode, g1, r1, th1, roof1, vb1, w = fast_step(ph, contact, inertia, step, buf, mode,
+                                                                   g_prev, r_prev, u0, u1, h, slope)
                 if fast:
+                    add_work(buf.work, w)
                     g_prev, r_prev = g1, r1
                     break
             buf.counts[COUNT_GENERAL] += 1
@@ -179,7 +186,7 @@ def any_nonzero(y):
     return False
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def fast_run(ph, c, inertia, step, buf, mode, g_prev, r_prev, time, accel, j, p, done):
     """Steps j, j+1, … of phase p by :func:`fast_step` and :func:`record_sample` while
     each is nominal and no guard can have fired in it: the loop of the common case, apart
@@ -187,18 +194,23 @@ def fast_run(ph, c, inertia, step, buf, mode, g_prev, r_prev, time, accel, j, p,
     not taken: refused by the fast path, not nominal, or the record's last sample; the
     Mode; the guarded output and its rate there; samples done)."""
     last = time.size - 1
+    acc = buf.work
+    w_in, w_d, w_gross = acc[WORK_INPUT], acc[WORK_DAMPING], acc[WORK_GROSS]     # summed here, in order
     while j < last:
         u0, u1 = accel[j], accel[j + 1]
         h = time[j + 1] - time[j]
         if not is_nominal(h, step.h, time[j + 1]):
             break
-        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0,
-                                                         u1, h, (u1 - u0) / h)
+        taken, mode, g1, r1, th1, roof1, vb1, w = fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev,
+                                                            u0, u1, h, (u1 - u0) / h)
         if not taken:
             break
+        if buf.energy:
+            w_in, w_d, w_gross = w_in + w[0], w_d + w[1], w_gross + w[2]
         g_prev, r_prev = g1, r1
         done = record_sample(buf, j, mode.pivot, True, th1, roof1, vb1, p, ph, c.lift_accel, time[j + 1], u1)
         j += 1
+    acc[WORK_INPUT], acc[WORK_DAMPING], acc[WORK_GROSS] = w_in, w_d, w_gross
     return j, mode, g_prev, r_prev, done
 
 
@@ -228,9 +240,10 @@ def is_nominal(h, h0, t1):
 @njit(cache=True, forceinline=True)
 def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope):
     """A whole nominal step by its precomputed coefficients (ynew ← the state after it),
-    taken (y ← ynew, its work added) when no guard can have fired in it. Returns (taken,
-    Mode, the guarded output and its rate at the end (carried to the next step), θ, roof
-    displacement, base shear at the end)."""
+    taken (y ← ynew) when no guard can have fired in it. Returns (taken, Mode, the guarded
+    output and its rate at the end (carried to the next step), θ, roof displacement, base
+    shear at the end, its work (:func:`~rockflex.engine.energy.form_work`; zero without
+    energy), which the caller adds)."""
     rows, nv, ev, m = ph.rows, ph.nominal, ph.energy, ph.m
     ws = buf.workspace
     sgn, armed = mode.pivot, mode.armed
@@ -244,14 +257,15 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
         th1 = g1
     mode = Mode(mode.phase, sgn, mode.fresh, mode.lifted, armed)
     if suspect:
-        return False, mode, g_prev, r_prev, th1, roof1, vb1
+        return False, mode, g_prev, r_prev, th1, roof1, vb1, NO_WORK
     roof1 += ph.ground[OUT_ROOF] * u1 + ph.pivot[OUT_ROOF] * sgn
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
+    w = NO_WORK
     if buf.energy:
-        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn))
+        w = form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn)
     for i in range(m):
         ws.y[i] = ws.ynew[i]
-    return True, mode, g1, r1, th1, roof1, vb1
+    return True, mode, g1, r1, th1, roof1, vb1, w
 
 
 @njit(cache=True, forceinline=True)
