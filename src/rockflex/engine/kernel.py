@@ -19,9 +19,9 @@ peaks and the work are accumulated by one helper each (:func:`update_peaks`,
 Speed. The kernel allocates nothing (every array, scratch space included, is the caller's)
 and is compiled without numba's runtime (``_nrt=False``), so no reference count is taken
 or dropped in the loop: each is a call, dozens per general step, which took 55 % of a 2DOF
-general step at rest (0.7 → 0.3 µs without them). The steps taken at every sample are inlined
-into :func:`run` (``forceinline``; a call would pass their records' dozens of array
-structs); the steps taken at events are calls, which keeps the compiled loop small, and the
+general step at rest (0.7 → 0.3 µs without them). A run of fast steps is one call,
+:func:`fast_run`, whose loop has the registers to itself (inlined into :func:`run` it shared
+them with the general path: 3–38 % slower); the steps taken at events are calls, and the
 small functions they are made of (the propagation, the guards and their rates) are inlined into
 them: as calls they cost more than their work (a general step of the 2DOF at rest took 1.3 µs
 with them as calls, 0.7 µs inlined).
@@ -51,9 +51,6 @@ from .records import (
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
-    WORK_DAMPING,
-    WORK_GROSS,
-    WORK_INPUT,
     EnergyView,
     Mode,
     NominalView,
@@ -81,9 +78,6 @@ EVENT_RESERVE = 3
 
 GO_ON = -1
 """Not a :class:`~rockflex.engine.events.Status`: the run goes on after an event."""
-
-NO_WORK = (0.0, 0.0, 0.0)
-"""The work of a step not taken, or of a run without energy."""
 
 
 @njit(cache=True, _nrt=False)      # no reference counts: every array is the caller's
@@ -146,10 +140,9 @@ def run(time, accel, phases, contact, inertia, step, buf):
                 p = mode.phase
                 ph = phase_views(phases, step, buf, nk, p)
             if tc == 0.0 and nominal and ph.fastable and not mode.fresh and not tried:
-                fast, mode, g1, r1, th1, roof1, vb1, w = fast_step(ph, contact, inertia, step, buf, mode,
-                                                                   g_prev, r_prev, u0, u1, h, slope)
+                fast, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, inertia, step, buf, mode,
+                                                                g_prev, r_prev, u0, u1, h, slope)
                 if fast:
-                    add_work(buf.work, w)
                     g_prev, r_prev = g1, r1
                     break
             buf.counts[COUNT_GENERAL] += 1
@@ -189,28 +182,23 @@ def any_nonzero(y):
 @njit(cache=True)
 def fast_run(ph, c, inertia, step, buf, mode, g_prev, r_prev, time, accel, j, p, done):
     """Steps j, j+1, … of phase p by :func:`fast_step` and :func:`record_sample` while
-    each is nominal and no guard can have fired in it: the loop of the common case, apart
-    from the general path (a loop that small stays in registers). Returns (the first step
+    each is nominal and no guard can have fired in it: the loop of the common case, a call
+    of its own apart from the general path. Returns (the first step
     not taken: refused by the fast path, not nominal, or the record's last sample; the
     Mode; the guarded output and its rate there; samples done)."""
     last = time.size - 1
-    acc = buf.work
-    w_in, w_d, w_gross = acc[WORK_INPUT], acc[WORK_DAMPING], acc[WORK_GROSS]     # summed here, in order
     while j < last:
         u0, u1 = accel[j], accel[j + 1]
         h = time[j + 1] - time[j]
         if not is_nominal(h, step.h, time[j + 1]):
             break
-        taken, mode, g1, r1, th1, roof1, vb1, w = fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev,
-                                                            u0, u1, h, (u1 - u0) / h)
+        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0,
+                                                         u1, h, (u1 - u0) / h)
         if not taken:
             break
-        if buf.energy:
-            w_in, w_d, w_gross = w_in + w[0], w_d + w[1], w_gross + w[2]
         g_prev, r_prev = g1, r1
         done = record_sample(buf, j, mode.pivot, True, th1, roof1, vb1, p, ph, c.lift_accel, time[j + 1], u1)
         j += 1
-    acc[WORK_INPUT], acc[WORK_DAMPING], acc[WORK_GROSS] = w_in, w_d, w_gross
     return j, mode, g_prev, r_prev, done
 
 
@@ -240,10 +228,9 @@ def is_nominal(h, h0, t1):
 @njit(cache=True, forceinline=True)
 def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope):
     """A whole nominal step by its precomputed coefficients (ynew ← the state after it),
-    taken (y ← ynew) when no guard can have fired in it. Returns (taken, Mode, the guarded
-    output and its rate at the end (carried to the next step), θ, roof displacement, base
-    shear at the end, its work (:func:`~rockflex.engine.energy.form_work`; zero without
-    energy), which the caller adds)."""
+    taken (y ← ynew, its work added) when no guard can have fired in it. Returns (taken,
+    Mode, the guarded output and its rate at the end (carried to the next step), θ, roof
+    displacement, base shear at the end)."""
     rows, nv, ev, m = ph.rows, ph.nominal, ph.energy, ph.m
     ws = buf.workspace
     sgn, armed = mode.pivot, mode.armed
@@ -257,15 +244,14 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
         th1 = g1
     mode = Mode(mode.phase, sgn, mode.fresh, mode.lifted, armed)
     if suspect:
-        return False, mode, g_prev, r_prev, th1, roof1, vb1, NO_WORK
+        return False, mode, g_prev, r_prev, th1, roof1, vb1
     roof1 += ph.ground[OUT_ROOF] * u1 + ph.pivot[OUT_ROOF] * sgn
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
-    w = NO_WORK
     if buf.energy:
-        w = form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn)
+        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn))
     for i in range(m):
         ws.y[i] = ws.ynew[i]
-    return True, mode, g1, r1, th1, roof1, vb1, w
+    return True, mode, g1, r1, th1, roof1, vb1
 
 
 @njit(cache=True, forceinline=True)

@@ -133,7 +133,7 @@ def advance(prop, sgn, y0, tau, uc, slope, out):
         out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def dot_re(o, y):
     """Re(o · y): the output of row ``o`` in the state ``y``."""
     acc = 0.0
@@ -184,18 +184,22 @@ def to_modal(W, x, y):
 @njit(cache=True)
 def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
     """One nominal step (out ← E y + C0 u_0 + C1 u_1 + s CC) and four outputs Re(r·out),
-    in one pass."""
+    in one pass. Written in real arithmetic: a complex coefficient times a real input is two
+    products, where complex arithmetic would multiply by its zero imaginary part too (the
+    same sums in the same order, so the same numbers)."""
     a = 0.0
     b = 0.0
     c = 0.0
     d = 0.0
     for i in range(E.size):
-        v = E[i] * y[i] + C0[i] * u0 + C1[i] * u1 + sgn * CC[i]
-        out[i] = v
-        a += ra[i].real * v.real - ra[i].imag * v.imag
-        b += rb[i].real * v.real - rb[i].imag * v.imag
-        c += rc[i].real * v.real - rc[i].imag * v.imag
-        d += rd[i].real * v.real - rd[i].imag * v.imag
+        e, z, p, q, r = E[i], y[i], C0[i], C1[i], CC[i]
+        vr = e.real * z.real - e.imag * z.imag + p.real * u0 + q.real * u1 + sgn * r.real
+        vi = e.real * z.imag + e.imag * z.real + p.imag * u0 + q.imag * u1 + sgn * r.imag
+        out[i] = complex(vr, vi)
+        a += ra[i].real * vr - ra[i].imag * vi
+        b += rb[i].real * vr - rb[i].imag * vi
+        c += rc[i].real * vr - rc[i].imag * vi
+        d += rd[i].real * vr - rd[i].imag * vi
     return a, b, c, d
 
 
