@@ -133,7 +133,7 @@ def advance(prop, sgn, y0, tau, uc, slope, out):
         out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True)
 def dot_re(o, y):
     """Re(o · y): the output of row ``o`` in the state ``y``."""
     acc = 0.0
