@@ -235,12 +235,12 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
     ws = buf.workspace
     sgn, armed = mode.pivot, mode.armed
     if mode.phase == REST:
-        suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(nv, rows, c, armed, sgn, g_prev, r_prev, ws.y,
-                                                               ws.ynew, u0, u1, h, slope)
+        suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(nv, rows, c, armed, sgn, g_prev, r_prev,
+                                                               ws.flat, ws.flat_new, u0, u1, h, slope)
         th1 = 0.0
     else:
-        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(nv, rows, c, sgn, g_prev, r_prev, ws.y, ws.ynew,
-                                                        u0, u1, h)
+        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(nv, rows, c, sgn, g_prev, r_prev, ws.flat,
+                                                        ws.flat_new, u0, u1, h)
         th1 = g1
     mode = Mode(mode.phase, sgn, mode.fresh, mode.lifted, armed)
     if suspect:
@@ -249,14 +249,15 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
     if buf.energy:
         add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn))
-    for i in range(m):
-        ws.y[i] = ws.ynew[i]
+    for i in range(2 * m):                         # by parts, as fast_step_outputs wrote them
+        ws.flat[i] = ws.flat_new[i]
     return True, mode, g1, r1, th1, roof1, vb1
 
 
 @njit(cache=True, forceinline=True)
 def fast_rest_outputs(nv, rows, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, slope):
-    """The nominal step at rest (ynew ← the state after it): (suspect: an uplift guard
+    """The nominal step at rest (ynew ← the state after it; both read as floats, as
+    :func:`~rockflex.engine.propagation.fast_step_outputs` takes them): (suspect: an uplift guard
     may have fired in it, armed, M_o and Ṁ_o, roof displacement, base shear at the end).
     Disarmed uplift guards re-arm once both are below zero at a step's end."""
     mo1, dmo1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
@@ -276,7 +277,7 @@ def fast_rest_outputs(nv, rows, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u
 
 @njit(cache=True, forceinline=True)
 def fast_rock_outputs(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
-    """The nominal step rocking (ynew ← the state after it): (suspect: the impact or
+    """The nominal step rocking (ynew ← the state after it; read as floats): (suspect: the impact or
     overturning guard may have fired in it, θ, θ̇, roof displacement, base shear at the end)."""
     th1, thd1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
                                               rows[OUT_THETA], rows[OUT_THETA_DOT], rows[OUT_ROOF],

@@ -184,18 +184,25 @@ def to_modal(W, x, y):
 @njit(cache=True)
 def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
     """One nominal step (out ← E y + C0 u_0 + C1 u_1 + s CC) and four outputs Re(r·out),
-    in one pass. Written in real arithmetic: a complex coefficient times a real input is two
-    products, where complex arithmetic would multiply by its zero imaginary part too (the
-    same sums in the same order, so the same numbers)."""
+    in one pass; ``y`` and ``out`` are the coordinates read as floats, (2m,)
+    ``[Re y_1, Im y_1, …]``.
+
+    Written in real arithmetic: a complex coefficient times a real input is two products,
+    where complex arithmetic would multiply by its zero imaginary part too (the same sums in
+    the same order, so the same numbers). The state is read and written by parts: a complex
+    load of two parts just stored one by one waits for both stores (no store forwarding),
+    and from one step to the next that wait was a third of a 2DOF step at rest."""
     a = 0.0
     b = 0.0
     c = 0.0
     d = 0.0
     for i in range(E.size):
-        e, z, p, q, r = E[i], y[i], C0[i], C1[i], CC[i]
-        vr = e.real * z.real - e.imag * z.imag + p.real * u0 + q.real * u1 + sgn * r.real
-        vi = e.real * z.imag + e.imag * z.real + p.imag * u0 + q.imag * u1 + sgn * r.imag
-        out[i] = complex(vr, vi)
+        e, p, q, r = E[i], C0[i], C1[i], CC[i]
+        zr, zi = y[2 * i], y[2 * i + 1]
+        vr = e.real * zr - e.imag * zi + p.real * u0 + q.real * u1 + sgn * r.real
+        vi = e.real * zi + e.imag * zr + p.imag * u0 + q.imag * u1 + sgn * r.imag
+        out[2 * i] = vr
+        out[2 * i + 1] = vi
         a += ra[i].real * vr - ra[i].imag * vi
         b += rb[i].real * vr - rb[i].imag * vi
         c += rc[i].real * vr - rc[i].imag * vi

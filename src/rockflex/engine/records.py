@@ -104,6 +104,7 @@ class Workspace(NamedTuple):
     work: np.ndarray         # scratch of the guard and energy evaluations
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
     flat: np.ndarray         # (2m,) float: y read as [Re y_1, Im y_1, …] (the same memory)
+    flat_new: np.ndarray     # (2m,) float: ynew read so
     form: np.ndarray         # (2m,) float: scratch of the energy balance's work forms
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
@@ -219,10 +220,11 @@ def dense_size(phases: Phases) -> int:
 
 def new_workspace(m: int, dense: int = 0, y: np.ndarray | None = None) -> Workspace:
     """A zeroed :class:`Workspace` of ``m`` coordinates (and a dense phase's scratch of size
-    ``dense``), its state ``y`` the given one if any; ``flat`` reads that state."""
+    ``dense``), its state ``y`` the given one if any; ``flat`` and ``flat_new`` read y and ynew."""
     y = np.zeros(m, complex) if y is None else y
     ynew, work, zero = (np.zeros(m, complex) for _ in range(3))
-    return Workspace(y, ynew, work, zero, y.view(np.float64), np.zeros(2 * m), np.zeros((3, dense, dense)))
+    return Workspace(y, ynew, work, zero, y.view(np.float64), ynew.view(np.float64), np.zeros(2 * m),
+                     np.zeros((3, dense, dense)))
 
 
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool,
