@@ -1,6 +1,13 @@
 """What the benchmarks share: another rockflex in this process, for side-by-side runs (a
 copy of its ``src`` loaded under the package name ``rockflex_baseline``, its numba cache
-apart from ours), and the median time of a call."""
+apart from ours), and the median time of a call.
+
+Order matters. In one process the compiled engine loaded second runs slower than the one
+loaded first, the same code included: two copies of one ``src`` side by side, the 2DOF's
+peaks-only call took 1.3-1.4x as long in whichever copy was loaded second (AMD EPYC, numba
+0.6x), and the effect follows the load order, not the package. The side-by-side benchmarks
+therefore take ``--first ours|baseline`` (which engine :func:`warm_engines` loads first) and
+quote a ratio with both orders: the one in ours' favour and the one against it."""
 from __future__ import annotations
 
 import importlib.util
@@ -36,3 +43,13 @@ def median_time(fn, repeats):
         fn()
         times.append(time.perf_counter() - t)
     return statistics.median(times)
+
+
+def warm_engines(first: str, ours, baseline, run):
+    """Load the compiled engines of ``ours`` and ``baseline`` (packages) in the order
+    ``first`` ("ours" or "baseline") names, by ``run(package)`` (a short run on that
+    package's engine that compiles or loads everything the benchmark times)."""
+    if first not in ("ours", "baseline"):
+        raise ValueError(f"first: must be 'ours' or 'baseline', got {first!r}")
+    for pkg in ((ours, baseline) if first == "ours" else (baseline, ours)):
+        run(pkg)

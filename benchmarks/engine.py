@@ -8,14 +8,16 @@
 2. each beside its floor: a tight compiled loop doing only one complex multiply-add per
    carried coordinate plus the input terms per step — the fraction of the floor reached;
 3. the peaks-only engine against another rockflex's (``--baseline SRC``, e.g. the ``src`` of
-   a worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster);
+   a worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster),
+   the engine named by ``--first`` loaded first: the one loaded second runs slower, whichever
+   it is (baseline.py), so quote both orders;
 4. the full 10-story model's default call against the solve_ivp reference
    (tests/reference.py) on the same two records (target ≥ 1000×). The reference runs on the
    first ``--reference-seconds`` of each record and its time is scaled to the whole record
    by the number of samples (it is restarted at every sample, so its cost per sample is
    nearly constant); the printed peaks compare the two on that leading window.
 
-    python benchmarks/engine.py [--repeats 5] [--baseline /path/to/other/src]
+    python benchmarks/engine.py [--repeats 5] [--baseline /path/to/other/src [--first baseline]]
 """
 from __future__ import annotations
 
@@ -38,7 +40,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import reference_response  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from baseline import load_baseline  # noqa: E402
+from baseline import load_baseline, warm_engines  # noqa: E402
 
 SYSTEMS = ("section4-foundation", "section4-podium")
 
@@ -90,6 +92,17 @@ def floor_seconds(hs, rec, repeats):
     C0, C1 = rng.standard_normal(m) + 0j, rng.standard_normal(m) + 0j
     y = np.zeros(m, complex)
     return interleaved({"floor": lambda: floor_loop(E, C0, C1, y, rec.acceleration)}, repeats)["floor"]
+
+
+def warm_engine(pkg):
+    """One short run of every kind the speed table times, on package ``pkg``'s engine."""
+    sim = importlib.import_module(pkg.__name__ + ".simulate")
+    s = pkg.load_system(SYSTEMS[0])
+    rec = pkg.Record(np.arange(200) * 0.01, np.sin(np.arange(200) * 0.05) * 5.0)
+    for k in (1, s.building.stories):
+        hs = pkg.HybridSystem(s, k)
+        for series, energy in ((True, True), (True, False), (False, False)):
+            sim.run_hybrid(hs, rec, series=series, energy=energy)
 
 
 def speed_table(recs, repeats, baseline):
@@ -162,9 +175,15 @@ def main(argv=None):
                                        "is timed beside ours)")
     ap.add_argument("--reference-seconds", type=float, default=30.0)
     ap.add_argument("--no-reference", action="store_true", help="skip the solve_ivp comparison")
+    ap.add_argument("--first", choices=["ours", "baseline"], default="ours",
+                    help="which engine is loaded first (baseline.py: order matters; run both)")
     args = ap.parse_args(argv)
     recs = records(args.copies)
     baseline = load_baseline(args.baseline) if args.baseline else None
+    if baseline:
+        warm_engines(args.first, rf, baseline, warm_engine)
+        print(f"engines loaded in the order: {args.first} first (baseline.py: the one loaded second runs "
+              "slower, whichever it is)")
     print(f"steps/s, medians of {args.repeats} interleaved repeats; default = series and energy on; "
           "eoff = energy off (series on); peaks = series and energy off"
           + ("; base = the baseline's peaks-only call; thr = ours, peaks only, under"

@@ -6,6 +6,7 @@
     python benchmarks/sweep.py --model full   # the same sweep with the full 10-story model
     python benchmarks/sweep.py --thirty       # the records as 30 s at dt = 0.01 s (the target's)
     python benchmarks/sweep.py --thirty --baseline /path/to/other/src   # per-core rate against it
+    python benchmarks/sweep.py --thirty --baseline SRC --first baseline  # its engine loaded first
 
 The system is the 10-story shear building of the paper on a rocking foundation (base of
 one floor mass), surrogate model with one mode (2DOF), T_1 from 0.2 to 4 s, h*_1/B from
@@ -21,11 +22,13 @@ With ``--baseline SRC`` (the ``src`` of another checkout, e.g. a worktree of an 
 second table times the 1-core sweep of that rockflex beside ours, both loaded in this process
 and run in turns (``--repeats`` rounds, medians): ours under the default overturning rule and
 under ``threshold`` (the rule of a baseline that predates the free-motion rule), their
-θ_max compared.
+θ_max compared. The engine named by ``--first`` (default ours) is loaded first: in one
+process the one loaded second runs slower, whichever it is (baseline.py), so quote both orders.
 """
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import tempfile
@@ -88,17 +91,30 @@ def warm():
     return True
 
 
+def warm_sweep(pkg):
+    """A small spectrum on package ``pkg`` (rockflex or the baseline): its sweep's compiled
+    engine loaded."""
+    mod = importlib.import_module(pkg.__name__ + ".studies.sweep")
+    t = np.arange(300) * 0.01
+    recs = [pkg.Record(t, np.sin(t * w) * 3.0, name=f"warm {w}") for w in (4.0, 9.0)]
+    small = dict(spec(True), records=recs, sweep={"period": [0.5, 1.0], "aspect_ratio": [3.0]})
+    for model in ({"kind": "surrogate", "modes": 1}, {"kind": "full"}):
+        with tempfile.TemporaryDirectory() as out:
+            mod.run_spectrum(mod.spec_from_dict(dict(small, model=model)), out=out, workers=1)
+
+
 def baseline_table(args, con):
     """Our 1-core sweep beside the baseline's, in turns; medians of ``args.repeats`` rounds."""
-    import importlib
     import statistics
 
-    from baseline import load_baseline
+    from baseline import load_baseline, warm_engines
     from rich.table import Table
 
+    import rockflex as rf
     from rockflex.studies import sweep as sw
     base = load_baseline(args.baseline)
     base_sw = importlib.import_module("rockflex_baseline.studies.sweep")
+    warm_engines(args.first, rf, base, warm_sweep)
     ours = sw.spec_from_dict(spec(args.quick, args.model, args.thirty))
     theirs = base_sw.spec_from_dict(spec(args.quick, args.model, args.thirty, rf=base))
     thr = sw.spec_from_dict(dict(spec(args.quick, args.model, args.thirty),
@@ -142,6 +158,8 @@ def main(argv=None):
     ap.add_argument("--baseline", help="the src folder of another rockflex: its 1-core sweep beside ours")
     ap.add_argument("--repeats", type=int, default=3, help="rounds of the baseline comparison (default 3)")
     ap.add_argument("--baseline-only", action="store_true", help="only the baseline comparison")
+    ap.add_argument("--first", choices=["ours", "baseline"], default="ours",
+                    help="which engine the baseline comparison loads first (order matters; run both)")
     args = ap.parse_args(argv)
 
     from rich.console import Console
