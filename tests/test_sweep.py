@@ -309,3 +309,31 @@ def test_batched_chunks_equal_unbatched_bit_for_bit(base, model, overturning):
             assert np.array_equal(a[name], b[name], equal_nan=True), name
     over = np.concatenate([c["overturned"] for c in alone])
     assert over.any() and not over.all()            # the grid reaches both verdicts
+
+
+def test_a_chunk_runs_its_systems_on_records_laid_out_once():
+    """A chunk that holds several systems on the same records lays them end to end once
+    (simulate.RecordBatch) and runs every system on that one batch: the results must be
+    those of one run_hybrid call per analysis, bit for bit, and those of run_records on the
+    records themselves."""
+    from rockflex.simulate import RecordBatch, model_system, run_records
+    from rockflex.studies.plan import make_plan
+    from rockflex.studies.spec import build_system
+    from rockflex.studies.tasks import compute_chunk
+    recs = [rf.sine_pulse(0.5, 2.0, dt=0.01, duration=4.0), rf.ricker(0.8, 3.0, dt=0.005, duration=5.0),
+            rf.sine_pulse(1.2, 1.5, dt=0.01, duration=3.0)]
+    spec = sw.spec_from_dict({"system": "section3-foundation", "sweep": {"period": [0.3, 0.7, 1.5]},
+                              "records": recs, "chunk_size": 9})
+    plan = make_plan(spec, "response")
+    assert plan.n_chunks == 1                        # three systems in one chunk, on the same loads
+    records = tuple(spec.records)
+    batched, alone = compute_chunk(plan, records, 0), compute_chunk(plan, records, 0, batched=False)
+    for name in batched:
+        assert np.array_equal(batched[name], alone[name], equal_nan=True), name
+    assert batched["uplifts"].any()                  # the records rock the systems
+    batch = RecordBatch(records, [1.0, 2.0, 0.5])
+    for i in range(3):
+        hs = model_system(build_system(spec, (i,)), spec.model, spec.modes)
+        once, each = run_records(hs, batch), run_records(hs, list(records), [1.0, 2.0, 0.5])
+        for name in once:
+            assert np.array_equal(once[name], each[name], equal_nan=True), name

@@ -104,7 +104,7 @@ class Workspace(NamedTuple):
     work: np.ndarray         # scratch of the guard and energy evaluations
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
     flat: np.ndarray         # (2m,) float: y read as [Re y_1, Im y_1, …] (the same memory)
-    flat_new: np.ndarray     # (2m,) float: ynew read so
+    flat_new: np.ndarray     # (2m,) float: ynew read the same way (the same memory)
     form: np.ndarray         # (2m,) float: scratch of the energy balance's work forms
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
