@@ -2,10 +2,11 @@
 copy of its ``src`` loaded under the package name ``rockflex_baseline``, its numba cache
 apart from ours), and the median time of a call.
 
-Order matters. In one process the compiled engine loaded second runs slower than the one
-loaded first, the same code included: two copies of one ``src`` side by side, the 2DOF's
-peaks-only call took 1.3-1.4x as long in whichever copy was loaded second (AMD EPYC, numba
-0.6x), and the effect follows the load order, not the package. The side-by-side benchmarks
+Order matters. In one process the compiled engine loaded second can run slower than the
+one loaded first, the same code included: of two copies of one ``src`` side by side, the
+2DOF's peaks-only call took 1.3-1.4x as long in whichever copy was loaded second (AMD EPYC,
+numba 0.68, El Centro x20), and the effect followed the load order, not the package. In the
+whole benchmarks it is smaller and not always of that sign. The side-by-side benchmarks
 therefore take ``--first ours|baseline`` (which engine :func:`warm_engines` loads first) and
 quote a ratio with both orders: the one in ours' favour and the one against it."""
 from __future__ import annotations

@@ -9,8 +9,8 @@
    carried coordinate plus the input terms per step — the fraction of the floor reached;
 3. the peaks-only engine against another rockflex's (``--baseline SRC``, e.g. the ``src`` of
    a worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster),
-   the engine named by ``--first`` loaded first: the one loaded second runs slower, whichever
-   it is (baseline.py), so quote both orders;
+   the engine named by ``--first`` loaded first: the one loaded second can run slower,
+   whichever it is (baseline.py), so quote both orders;
 4. the full 10-story model's default call against the solve_ivp reference
    (tests/reference.py) on the same two records (target ≥ 1000×). The reference runs on the
    first ``--reference-seconds`` of each record and its time is scaled to the whole record
@@ -182,7 +182,7 @@ def main(argv=None):
     baseline = load_baseline(args.baseline) if args.baseline else None
     if baseline:
         warm_engines(args.first, rf, baseline, warm_engine)
-        print(f"engines loaded in the order: {args.first} first (baseline.py: the one loaded second runs "
+        print(f"engines loaded in the order: {args.first} first (baseline.py: the one loaded second can run "
               "slower, whichever it is)")
     print(f"steps/s, medians of {args.repeats} interleaved repeats; default = series and energy on; "
           "eoff = energy off (series on); peaks = series and energy off"

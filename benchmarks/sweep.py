@@ -23,7 +23,8 @@ second table times the 1-core sweep of that rockflex beside ours, both loaded in
 and run in turns (``--repeats`` rounds, medians): ours under the default overturning rule and
 under ``threshold`` (the rule of a baseline that predates the free-motion rule), their
 θ_max compared. The engine named by ``--first`` (default ours) is loaded first: in one
-process the one loaded second runs slower, whichever it is (baseline.py), so quote both orders.
+process the one loaded second can run slower, whichever it is (baseline.py), so quote both
+orders.
 """
 from __future__ import annotations
 
