@@ -337,3 +337,5 @@ def test_a_chunk_runs_its_systems_on_records_laid_out_once():
         once, each = run_records(hs, batch), run_records(hs, list(records), [1.0, 2.0, 0.5])
         for name in once:
             assert np.array_equal(once[name], each[name], equal_nan=True), name
+    with pytest.raises(rf.InputError, match="factors"):     # a batch's factors are its own
+        run_records(hs, batch, [1.0, 1.0, 1.0])

@@ -567,8 +567,8 @@ class RecordBatch:
             accels = [np.ascontiguousarray(self.records[i].acceleration, dtype=float) for i in members]
             accels = [a * self.factors[i] if self.factors[i] != 1.0 else a for a, i in zip(accels, members)]
             starts = np.cumsum([0] + [t.size for t in times])
-            self.groups.append((h0, np.asarray(members), np.concatenate(times), np.concatenate(accels), starts,
-                                max(t.size for t in times)))
+            self.groups.append((h0, np.asarray(members), np.concatenate(times), np.concatenate(accels),
+                                starts, max(t.size for t in times)))
 
     def __len__(self) -> int:
         return len(self.records)
@@ -596,6 +596,8 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         run_batch,
     )
     rule = overturning_rule.check_rule(overturning)
+    if isinstance(records, RecordBatch) and factors is not None:
+        raise InputError("factors", "a RecordBatch holds its own factors: give them to RecordBatch")
     batch = records if isinstance(records, RecordBatch) else RecordBatch(records, factors)
     out = {name: np.zeros(len(batch), dtype=dtype) for name, dtype in PEAK_FIELDS.items()}
     alone = []                                      # (index, first part or None): run by run_hybrid

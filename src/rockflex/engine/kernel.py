@@ -21,7 +21,8 @@ and is compiled without numba's runtime (``_nrt=False``), so no reference count 
 or dropped in the loop: each is a call, dozens per general step, which took 55 % of a 2DOF
 general step at rest (0.7 → 0.3 µs without them). A run of fast steps is one call,
 :func:`fast_run`, whose loop has the registers to itself (inlined into :func:`run` it shared
-them with the general path: 3–38 % slower); the steps taken at events are calls, and the
+them with the general path: a sweep's batch at rest took 8 % longer); the steps taken at
+events are calls, and the
 small functions they are made of (the propagation, the guards and their rates) are inlined into
 them: as calls they cost more than their work (a general step of the 2DOF at rest took 1.3 µs
 with them as calls, 0.7 µs inlined).
