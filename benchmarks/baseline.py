@@ -50,7 +50,5 @@ def warm_engines(first: str, ours, baseline, run):
     """Load the compiled engines of ``ours`` and ``baseline`` (packages) in the order
     ``first`` ("ours" or "baseline") names, by ``run(package)`` (a short run on that
     package's engine that compiles or loads everything the benchmark times)."""
-    if first not in ("ours", "baseline"):
-        raise ValueError(f"first: must be 'ours' or 'baseline', got {first!r}")
     for pkg in ((ours, baseline) if first == "ours" else (baseline, ours)):
         run(pkg)

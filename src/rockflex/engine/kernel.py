@@ -21,11 +21,10 @@ and is compiled without numba's runtime (``_nrt=False``), so no reference count 
 or dropped in the loop: each is a call, dozens per general step, which took 55 % of a 2DOF
 general step at rest (0.7 → 0.3 µs without them). A run of fast steps is one call,
 :func:`fast_run`, whose loop has the registers to itself (inlined into :func:`run` it shared
-them with the general path: a sweep's batch at rest took 8 % longer); the steps taken at
-events are calls, and the
-small functions they are made of (the propagation, the guards and their rates) are inlined into
-them: as calls they cost more than their work (a general step of the 2DOF at rest took 1.3 µs
-with them as calls, 0.7 µs inlined).
+them with the general path: a sweep's batch at rest took 8 % longer). The steps taken at
+events are calls too, and the small functions they are made of (the propagation, the guards
+and their rates) are inlined into them: as calls they cost more than their work (a general
+step of the 2DOF at rest took 1.3 µs with them as calls, 0.7 µs inlined).
 """
 from __future__ import annotations
 
@@ -250,8 +249,7 @@ def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope)
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
     if buf.energy:
         add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn))
-    for i in range(2 * m):                         # by parts, as fast_step_outputs wrote them
-        ws.flat[i] = ws.flat_new[i]
+    copy_into(ws.flat, ws.flat_new[:2 * m])        # by parts, as fast_step_outputs wrote them
     return True, mode, g1, r1, th1, roof1, vb1
 
 
@@ -340,8 +338,7 @@ def next_rocking_event(rows, prop, c, sgn, fresh, lifted, y, ynew, work, m, tau,
         tb, in_work = bounce_return(rows, prop, c, sgn, y, tau, uc, slope, work)
         if tb > 0.0:
             if in_work:
-                for i in range(m):
-                    ynew[i] = work[i]
+                copy_into(ynew, work[:m])
             else:
                 advance(prop, sgn, y, tb, uc, slope, ynew)
             if not hermite_may_cross(sgn * dot_re(rows[OUT_THETA], y) - c.theta_bound,
@@ -372,8 +369,7 @@ def finish_substep(ph, c, inertia, step, buf, p, sgn, tau, uc, slope, u1):
     if buf.energy:
         add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.Vvel, sgn, y, tau, uc, slope,
                                              inertia.damping, ev.lam_max, ws.work))
-    for i in range(m):
-        y[i] = ws.ynew[i]
+    copy_into(y, ws.ynew[:m])
     if p == REST:
         mo = guard(GUARD_UPLIFT_LEFT, rows, c, sgn, y, u1) + c.m_r
         return mo, dot_re(nv.mo_rate, y) + nv.mo_rate_beta * u1 + c.mo_ground * slope
