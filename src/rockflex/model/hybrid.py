@@ -349,10 +349,11 @@ def conjugate_representatives(lam, V, W, frozen=((), ())):
     of live entries of each phase, ``sizes (2,)``."""
     keep = []
     for p in range(lam.shape[0]):
-        l = lam[p]
-        rows, factor, used = [], [], np.zeros(l.size, bool)
-        used[list(frozen[p])] = True
-        for i in range(l.size):
+        l = lam[p].tolist()                         # Python complex: the same comparisons, faster
+        rows, factor, used = [], [], [False] * len(l)
+        for i in frozen[p]:
+            used[i] = True
+        for i in range(len(l)):
             if used[i]:
                 continue
             used[i] = True
@@ -360,10 +361,9 @@ def conjugate_representatives(lam, V, W, frozen=((), ())):
                 rows.append(i)
                 factor.append(1.0)
                 continue
-            partner = [j for j in range(l.size) if not used[j] and l[j] == np.conj(l[i])
-                       and np.array_equal(V[p][:, j], np.conj(V[p][:, i]))]
-            if partner:
-                used[partner[0]] = True
+            partner = next_partner(l, used, V[p], i)
+            if partner >= 0:
+                used[partner] = True
                 rows.append(i)
                 factor.append(2.0)
             else:                                   # no exact partner: integrate it as it is
@@ -380,6 +380,19 @@ def conjugate_representatives(lam, V, W, frozen=((), ())):
         V_r[p, :, :rows.size] = V[p][:, rows] * factor
         W_r[p, :rows.size] = W[p][rows]
     return lam_r, V_r, W_r, np.array([r.size for r, _ in keep], dtype=np.int64)
+
+
+def next_partner(l, used, V, i) -> int:
+    """The first unused j of the eigenvalues ``l`` (a list) with ``l[j] = conj(l[i])`` and
+    eigenvector ``V[:, j] = conj(V[:, i])`` exactly, or −1 (every j < i is used already)."""
+    target, column = l[i].conjugate(), None
+    for j in range(i + 1, len(l)):
+        if not used[j] and l[j] == target:
+            if column is None:
+                column = np.conj(V[:, i])
+            if np.array_equal(V[:, j], column):
+                return j
+    return -1
 
 
 def hybrid_system(system: RockingSystem, modes: int | None = None, **kw) -> HybridSystem:
