@@ -20,13 +20,15 @@ import time
 from pathlib import Path
 
 
-def load_baseline(src):
+def load_baseline(src, folder=None):
     """The baseline package (``rockflex_baseline``) loaded from the ``src`` folder of
-    another checkout, e.g. a worktree of an older commit."""
-    tmp = Path(tempfile.mkdtemp(prefix="rockflex-baseline-"))
-    shutil.copytree(Path(src) / "rockflex", tmp / "rockflex_baseline",
-                    ignore=shutil.ignore_patterns("__pycache__"))
+    another checkout, e.g. a worktree of an older commit: copied into a fresh temporary
+    folder, or into ``folder`` once and reused from there (its compiled engine cached
+    beside it, for processes that load it one after another)."""
+    tmp = Path(folder) if folder is not None else Path(tempfile.mkdtemp(prefix="rockflex-baseline-"))
     pkg = tmp / "rockflex_baseline"
+    if not pkg.exists():
+        shutil.copytree(Path(src) / "rockflex", pkg, ignore=shutil.ignore_patterns("__pycache__"))
     spec = importlib.util.spec_from_file_location("rockflex_baseline", pkg / "__init__.py",
                                                   submodule_search_locations=[str(pkg)])
     mod = importlib.util.module_from_spec(spec)

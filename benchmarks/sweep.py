@@ -24,7 +24,9 @@ and run in turns (``--repeats`` rounds, medians): ours under the default overtur
 under ``threshold`` (the rule of a baseline that predates the free-motion rule), their
 θ_max compared. The engine named by ``--first`` (default ours) is loaded first: in one
 process the one loaded second can run slower, whichever it is (baseline.py), so quote both
-orders.
+orders. ``--first isolated`` runs each rockflex in a process of its own instead, in turns:
+each loaded alone, as in a user's process (ours timed under its default rule, and run once
+under the baseline's threshold rule for the θ_max comparison).
 """
 from __future__ import annotations
 
@@ -145,6 +147,72 @@ def baseline_table(args, con):
     con.print(table)
 
 
+def isolated_table(args, con):
+    """Our 1-core sweep beside the baseline's, each run in a process of its own that loads
+    that rockflex alone (as a user's process does), the two in turns (``args.repeats``
+    rounds, medians): the load order of :func:`baseline_table` cannot favour either. The
+    baseline is copied once into a folder of this run, so its compiled engine is cached
+    there for every process after the first."""
+    import json
+    import statistics
+    import subprocess
+
+    from rich.table import Table
+    here = os.path.abspath(__file__)
+    common = ["--model", args.model, "--baseline", args.baseline] + (["--thirty"] if args.thirty else []) \
+        + (["--quick"] if args.quick else [])
+    times = {"ours": [], "baseline": []}
+    with tempfile.TemporaryDirectory(prefix="rockflex-isolated-") as work:
+        theta = {}
+        for i in range(args.repeats + 1):              # round 0 compiles the baseline's engine once
+            for who in (("ours", "baseline") if i % 2 else ("baseline", "ours")):
+                out = os.path.join(work, f"{who}.npy")
+                res = subprocess.run([sys.executable, here, *common, "--child", who, "--child-folder", work,
+                                      "--child-out", out], check=True, capture_output=True, text=True)
+                if i:
+                    times[who].append(json.loads(res.stdout.strip().splitlines()[-1])["seconds"])
+                theta[who] = np.load(out)
+        out = os.path.join(work, "threshold.npy")       # like for like: the baseline's overturning rule
+        subprocess.run([sys.executable, here, *common, "--child", "ours-threshold", "--child-out", out],
+                       check=True, capture_output=True, text=True)
+        same = np.array_equal(np.load(out), theta["baseline"])
+    n = theta["ours"].size
+    med = {k: statistics.median(v) for k, v in times.items()}
+    table = Table(title=f"1-core sweep against the baseline {args.baseline}, each in a process of its own: "
+                        f"{n} analyses, medians of {args.repeats} rounds in turns")
+    for col in ("run", "wall s", "analyses/s", "× baseline", "θ_max = baseline's (threshold rule)"):
+        table.add_column(col, justify="right")
+    for k in ("ours", "baseline"):
+        table.add_row(k, f"{med[k]:.2f}", f"{n / med[k]:,.0f}", f"{med['baseline'] / med[k]:.2f}",
+                      "-" if k == "baseline" else ("yes" if same else "no"))
+    con.print(table)
+
+
+def child_run(args):
+    """One timed 1-core sweep of ``args.child`` (ours, ours under the threshold rule, or the
+    baseline) in this process, after a small one that loads its compiled engine: prints
+    {"seconds": …} and saves θ_max."""
+    import json
+    if args.child.startswith("ours"):
+        import rockflex as pkg
+    else:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        from baseline import load_baseline
+        pkg = load_baseline(args.baseline, folder=args.child_folder)
+    mod = importlib.import_module(pkg.__name__ + ".studies.sweep")
+    warm_sweep(pkg)
+    d = spec(args.quick, args.model, args.thirty, rf=pkg)
+    if args.child == "ours-threshold":
+        d["model"] = dict(d["model"], overturning="threshold")
+    sp = mod.spec_from_dict(d)
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        ds, _ = mod.run_spectrum(sp, out=out, workers=1)
+        seconds = time.perf_counter() - t0
+    np.save(args.child_out, ds["theta_max"].values)
+    print(json.dumps({"seconds": seconds}))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="10 periods x 44 records x 2 aspect ratios")
@@ -159,14 +227,22 @@ def main(argv=None):
     ap.add_argument("--baseline", help="the src folder of another rockflex: its 1-core sweep beside ours")
     ap.add_argument("--repeats", type=int, default=3, help="rounds of the baseline comparison (default 3)")
     ap.add_argument("--baseline-only", action="store_true", help="only the baseline comparison")
-    ap.add_argument("--first", choices=["ours", "baseline"], default="ours",
-                    help="which engine the baseline comparison loads first (order matters; run both)")
+    ap.add_argument("--first", choices=["ours", "baseline", "isolated"], default="ours",
+                    help="which engine the baseline comparison loads first (order matters; run both), or "
+                         "'isolated': each in a process of its own, in turns")
+    ap.add_argument("--child", choices=["ours", "ours-threshold", "baseline"], help=argparse.SUPPRESS)
+    ap.add_argument("--child-folder", help=argparse.SUPPRESS)
+    ap.add_argument("--child-out", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.child:
+        child_run(args)
+        return
 
     from rich.console import Console
     if args.baseline:
         sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-        baseline_table(args, Console(width=max(120, Console().width)))
+        con = Console(width=max(120, Console().width))
+        (isolated_table if args.first == "isolated" else baseline_table)(args, con)
         if args.baseline_only:
             return
     from rich.table import Table
