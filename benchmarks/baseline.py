@@ -6,9 +6,14 @@ Order matters. In one process the compiled engine loaded second can run slower t
 one loaded first, the same code included: of two copies of one ``src`` side by side, the
 2DOF's peaks-only call took 1.3-1.4x as long in whichever copy was loaded second (AMD EPYC,
 numba 0.68, El Centro x20), and the effect followed the load order, not the package. In the
-whole benchmarks it is smaller and not always of that sign. The side-by-side benchmarks
-therefore take ``--first ours|baseline`` (which engine :func:`warm_engines` loads first) and
-quote a ratio with both orders: the one in ours' favour and the one against it."""
+whole benchmarks it is smaller and not always of that sign. Of three copies compiled one after
+another, the first was the fast one and the other two equally slow (1.37x). Allocating their data
+afresh in the other order did not change that, nor did aligning every loop head and function
+to 64 bytes (benchmarks/RESULTS-engine.md). The side-by-side benchmarks therefore take
+``--first ours|baseline`` (which engine :func:`warm_engines` loads first) and quote a ratio
+with both orders: the one in ours' favour and the one against it. The sweep benchmark also
+takes ``--first isolated``, each rockflex in a process of its own (``load_baseline(src,
+folder)`` reuses one copy and its compiled cache across those processes)."""
 from __future__ import annotations
 
 import importlib.util
