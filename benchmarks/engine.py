@@ -10,7 +10,8 @@
 3. the peaks-only engine against another rockflex's (``--baseline SRC``, e.g. the ``src`` of
    a worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster),
    the engine named by ``--first`` loaded first: the one loaded second can run slower,
-   whichever it is (baseline.py), so quote both orders;
+   whichever it is (baseline.py), so quote both orders; ``--first isolated`` times the two
+   peaks-only engines each in a process of its own instead, in turns (``--rounds``);
 4. the full 10-story model's default call against the solve_ivp reference
    (tests/reference.py) on the same two records (target ≥ 1000×). The reference runs on the
    first ``--reference-seconds`` of each record and its time is scaled to the whole record
@@ -167,6 +168,64 @@ def reference_table(recs, repeats, seconds):
                   f"{du:15.1e}", flush=True)
 
 
+def peaks_times(pkg, recs, repeats):
+    """Median seconds of package ``pkg``'s peaks-only call on every case of the speed table
+    (and, for rockflex, the same under overturning='threshold', the baseline's rule), keyed
+    "record|system|model"."""
+    sim = importlib.import_module(pkg.__name__ + ".simulate")
+    warm_engine(pkg)
+    out = {}
+    for rname, rec in recs.items():
+        r = pkg.Record(rec.time, rec.acceleration)
+        for name in SYSTEMS:
+            s = pkg.load_system(name)
+            for label, k in (("surrogate", 1), ("full", s.building.stories)):
+                hs = pkg.HybridSystem(s, k)
+                fns = {"peaks": lambda hs=hs, r=r: sim.run_hybrid(hs, r, series=False, energy=False)}
+                if pkg is rf:
+                    fns["thr"] = lambda hs=hs, r=r: sim.run_hybrid(hs, r, series=False, energy=False,
+                                                                   overturning="threshold")
+                out[f"{rname}|{name}|{label}"] = interleaved(fns, repeats)
+    return out
+
+
+def isolated_table(args):
+    """The peaks-only engine against the baseline's, each in a process of its own that loads
+    that rockflex alone, the two in turns (``args.rounds`` rounds; medians of the rounds'
+    medians): neither is the one loaded second (baseline.py). The baseline is copied once,
+    so its compiled engine is cached for every process after the first."""
+    import json
+    import subprocess
+    import tempfile
+    here = str(Path(__file__).resolve())
+    common = ["--repeats", str(args.repeats), "--copies", str(args.copies), "--baseline", args.baseline]
+    runs = {"ours": [], "baseline": []}
+    with tempfile.TemporaryDirectory(prefix="rockflex-isolated-") as folder:
+        for i in range(args.rounds + 1):               # round 0 compiles the baseline's engine once
+            for who in (("ours", "baseline") if i % 2 else ("baseline", "ours")):
+                cmd = [sys.executable, here, *common, "--child", who, "--child-folder", folder]
+                res = subprocess.run(cmd, check=True, capture_output=True, text=True)
+                if i:
+                    runs[who].append(json.loads(res.stdout.strip().splitlines()[-1]))
+    print(f"\npeaks-only call, each rockflex in a process of its own, {args.rounds} rounds in turns "
+          f"(medians of {args.repeats} repeats each): base/peaks, base/thr = the baseline's time over ours")
+    print(f"{'record':20s} {'system':20s} {'model':9s} {'peaks/s':>10s} {'base/s':>10s} {'base/peaks':>10s} "
+          f"{'base/thr':>9s}")
+    for case in runs["ours"][0]:
+        rname, name, label = case.split("|")
+        steps = recs_steps(args.copies)[rname]
+        ours = statistics.median(r[case]["peaks"] for r in runs["ours"])
+        thr = statistics.median(r[case]["thr"] for r in runs["ours"])
+        base = statistics.median(r[case]["peaks"] for r in runs["baseline"])
+        print(f"{rname:20s} {name:20s} {label:9s} {steps / ours:10.3g} {steps / base:10.3g} "
+              f"{base / ours:10.2f} {base / thr:9.2f}", flush=True)
+
+
+def recs_steps(copies):
+    """Steps of each record of :func:`records`."""
+    return {k: r.npts - 1 for k, r in records(copies).items()}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -175,11 +234,21 @@ def main(argv=None):
                                        "is timed beside ours)")
     ap.add_argument("--reference-seconds", type=float, default=30.0)
     ap.add_argument("--no-reference", action="store_true", help="skip the solve_ivp comparison")
-    ap.add_argument("--first", choices=["ours", "baseline"], default="ours",
-                    help="which engine is loaded first (baseline.py: order matters; run both)")
+    ap.add_argument("--first", choices=["ours", "baseline", "isolated"], default="ours",
+                    help="which engine is loaded first (baseline.py: order matters; run both), or "
+                         "'isolated': the peaks-only engines each in a process of their own, in turns")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of the isolated comparison (default 3)")
+    ap.add_argument("--child", choices=["ours", "baseline"], help=argparse.SUPPRESS)
+    ap.add_argument("--child-folder", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     recs = records(args.copies)
-    baseline = load_baseline(args.baseline) if args.baseline else None
+    if args.child:
+        import json
+        pkg = rf if args.child == "ours" else load_baseline(args.baseline, folder=args.child_folder)
+        print(json.dumps(peaks_times(pkg, recs, args.repeats)))
+        return
+    isolated = args.first == "isolated" and args.baseline
+    baseline = load_baseline(args.baseline) if args.baseline and not isolated else None
     if baseline:
         warm_engines(args.first, rf, baseline, warm_engine)
         print(f"engines loaded in the order: {args.first} first (baseline.py: the one loaded second can run "
@@ -189,6 +258,8 @@ def main(argv=None):
           + ("; base = the baseline's peaks-only call; thr = ours, peaks only, under"
              " overturning='threshold' (the baseline's rule)" if baseline else ""))
     speed_table(recs, args.repeats, baseline)
+    if isolated:
+        isolated_table(args)
     if not args.no_reference:
         print("\nfull model, default call, against the solve_ivp reference (DOP853, rtol 1e-10, restarted "
               "at every sample):")
