@@ -202,8 +202,11 @@ def test_cli_serves_the_page(tmp_path):
     import subprocess
     import sys
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    # SIGINT as at a terminal: a runner started in the background of a non-interactive shell
+    # ignores it, and an interpreter started with it ignored keeps it ignored (no Ctrl-C)
     proc = subprocess.Popen([sys.executable, "-m", "rockflex.cli", "explore", "--port", "0", "--no-browser"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         line = proc.stdout.readline()
         assert line.startswith("rockflex explorer at http://localhost:"), line + proc.stderr.read()
