@@ -11,14 +11,17 @@ another, the first was the fast one and the other two equally slow (1.37x). Allo
 afresh in the other order did not change that, nor did aligning every loop head and function
 to 64 bytes (benchmarks/RESULTS-engine.md). The side-by-side benchmarks therefore take
 ``--first ours|baseline`` (which engine :func:`warm_engines` loads first) and quote a ratio
-with both orders: the one in ours' favour and the one against it. The sweep benchmark also
-takes ``--first isolated``, each rockflex in a process of its own (``load_baseline(src,
-folder)`` reuses one copy and its compiled cache across those processes)."""
+with both orders: the one in ours' favour and the one against it. Both also take
+``--first isolated``: each rockflex in a process of its own, in turns
+(:func:`alternating_processes`; ``load_baseline(src, folder)`` reuses one copy and its
+compiled cache across those processes)."""
 from __future__ import annotations
 
 import importlib.util
+import json
 import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -59,3 +62,17 @@ def warm_engines(first: str, ours, baseline, run):
     package's engine that compiles or loads everything the benchmark times)."""
     for pkg in ((ours, baseline) if first == "ours" else (baseline, ours)):
         run(pkg)
+
+
+def alternating_processes(command, rounds):
+    """Run ``command(who)`` (an argv) for ours and the baseline each in a fresh process, in
+    turns, ``rounds`` + 1 times; round 0 is not kept (it compiles what the others load from
+    the cache). Returns ``{"ours": [...], "baseline": [...]}``: the JSON document each kept
+    run printed last."""
+    docs = {"ours": [], "baseline": []}
+    for i in range(rounds + 1):
+        for who in (("ours", "baseline") if i % 2 else ("baseline", "ours")):
+            res = subprocess.run(command(who), check=True, capture_output=True, text=True)
+            if i:
+                docs[who].append(json.loads(res.stdout.strip().splitlines()[-1]))
+    return docs

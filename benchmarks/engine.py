@@ -41,7 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import reference_response  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from baseline import load_baseline, warm_engines  # noqa: E402
+from baseline import alternating_processes, load_baseline, warm_engines  # noqa: E402
 
 SYSTEMS = ("section4-foundation", "section4-podium")
 
@@ -189,41 +189,29 @@ def peaks_times(pkg, recs, repeats):
     return out
 
 
-def isolated_table(args):
+def isolated_table(args, recs):
     """The peaks-only engine against the baseline's, each in a process of its own that loads
     that rockflex alone, the two in turns (``args.rounds`` rounds; medians of the rounds'
     medians): neither is the one loaded second (baseline.py). The baseline is copied once,
     so its compiled engine is cached for every process after the first."""
-    import json
-    import subprocess
     import tempfile
     here = str(Path(__file__).resolve())
     common = ["--repeats", str(args.repeats), "--copies", str(args.copies), "--baseline", args.baseline]
-    runs = {"ours": [], "baseline": []}
     with tempfile.TemporaryDirectory(prefix="rockflex-isolated-") as folder:
-        for i in range(args.rounds + 1):               # round 0 compiles the baseline's engine once
-            for who in (("ours", "baseline") if i % 2 else ("baseline", "ours")):
-                cmd = [sys.executable, here, *common, "--child", who, "--child-folder", folder]
-                res = subprocess.run(cmd, check=True, capture_output=True, text=True)
-                if i:
-                    runs[who].append(json.loads(res.stdout.strip().splitlines()[-1]))
+        runs = alternating_processes(lambda who: [sys.executable, here, *common, "--child", who,
+                                                  "--child-folder", folder], args.rounds)
     print(f"\npeaks-only call, each rockflex in a process of its own, {args.rounds} rounds in turns "
           f"(medians of {args.repeats} repeats each): base/peaks, base/thr = the baseline's time over ours")
     print(f"{'record':20s} {'system':20s} {'model':9s} {'peaks/s':>10s} {'base/s':>10s} {'base/peaks':>10s} "
           f"{'base/thr':>9s}")
     for case in runs["ours"][0]:
         rname, name, label = case.split("|")
-        steps = recs_steps(args.copies)[rname]
+        steps = recs[rname].npts - 1
         ours = statistics.median(r[case]["peaks"] for r in runs["ours"])
         thr = statistics.median(r[case]["thr"] for r in runs["ours"])
         base = statistics.median(r[case]["peaks"] for r in runs["baseline"])
         print(f"{rname:20s} {name:20s} {label:9s} {steps / ours:10.3g} {steps / base:10.3g} "
               f"{base / ours:10.2f} {base / thr:9.2f}", flush=True)
-
-
-def recs_steps(copies):
-    """Steps of each record of :func:`records`."""
-    return {k: r.npts - 1 for k, r in records(copies).items()}
 
 
 def main(argv=None):
@@ -259,7 +247,7 @@ def main(argv=None):
              " overturning='threshold' (the baseline's rule)" if baseline else ""))
     speed_table(recs, args.repeats, baseline)
     if isolated:
-        isolated_table(args)
+        isolated_table(args, recs)
     if not args.no_reference:
         print("\nfull model, default call, against the solve_ivp reference (DOP853, rtol 1e-10, restarted "
               "at every sample):")

@@ -153,29 +153,23 @@ def isolated_table(args, con):
     rounds, medians): the load order of :func:`baseline_table` cannot favour either. The
     baseline is copied once into a folder of this run, so its compiled engine is cached
     there for every process after the first."""
-    import json
     import statistics
     import subprocess
 
+    from baseline import alternating_processes
     from rich.table import Table
     here = os.path.abspath(__file__)
     common = ["--model", args.model, "--baseline", args.baseline] + (["--thirty"] if args.thirty else []) \
         + (["--quick"] if args.quick else [])
-    times = {"ours": [], "baseline": []}
     with tempfile.TemporaryDirectory(prefix="rockflex-isolated-") as work:
-        theta = {}
-        for i in range(args.repeats + 1):              # round 0 compiles the baseline's engine once
-            for who in (("ours", "baseline") if i % 2 else ("baseline", "ours")):
-                out = os.path.join(work, f"{who}.npy")
-                res = subprocess.run([sys.executable, here, *common, "--child", who, "--child-folder", work,
-                                      "--child-out", out], check=True, capture_output=True, text=True)
-                if i:
-                    times[who].append(json.loads(res.stdout.strip().splitlines()[-1])["seconds"])
-                theta[who] = np.load(out)
-        out = os.path.join(work, "threshold.npy")       # like for like: the baseline's overturning rule
-        subprocess.run([sys.executable, here, *common, "--child", "ours-threshold", "--child-out", out],
-                       check=True, capture_output=True, text=True)
-        same = np.array_equal(np.load(out), theta["baseline"])
+        def command(who):
+            return [sys.executable, here, *common, "--child", who, "--child-folder", work,
+                    "--child-out", os.path.join(work, f"{who}.npy")]
+        runs = alternating_processes(command, args.repeats)
+        times = {who: [doc["seconds"] for doc in docs] for who, docs in runs.items()}
+        theta = {who: np.load(os.path.join(work, f"{who}.npy")) for who in runs}
+        subprocess.run(command("ours-threshold"), check=True, capture_output=True, text=True)
+        same = np.array_equal(np.load(os.path.join(work, "ours-threshold.npy")), theta["baseline"])
     n = theta["ours"].size
     med = {k: statistics.median(v) for k, v in times.items()}
     table = Table(title=f"1-core sweep against the baseline {args.baseline}, each in a process of its own: "
