@@ -116,35 +116,24 @@ def run(time, accel, phases, contact, inertia, step, buf):
                                   mode)
             p = mode.phase
             ph = phase_views(phases, step, buf, nk, p)
-    done = record_sample(buf, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel, time[0],
+    done = record_sample(buf, y, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel, time[0],
                          accel[0])
-    th1 = roof1 = vb1 = 0.0                            # θ, roof displacement, base shear at the end
     last = time.size - 1
     j = 0
     while j < last:
-        tried = False                                  # the fast path was tried on step j (and refused)
         if ph.fastable and not mode.fresh:             # as many fast steps in a row as it takes
-            j, mode, g_prev, r_prev, done = fast_run(ph, contact, inertia, step, buf, mode, g_prev, r_prev,
+            j, mode, g_prev, r_prev, done = fast_run(ph, contact, step, buf, mode, g_prev, r_prev,
                                                      time, accel, j, p, done)
             if j == last:
                 break
-            tried = True
         t0, u0, u1 = time[j], accel[j], accel[j + 1]
         h = time[j + 1] - t0
         slope = (u1 - u0) / h
-        nominal = is_nominal(h, step.h, time[j + 1])
-        fast = False                                   # the step went by the fast path (outputs in hand)
         tc = 0.0                                       # time into the step
         while True:
             if mode.phase != p:                        # the phase's views, only when it changes
                 p = mode.phase
                 ph = phase_views(phases, step, buf, nk, p)
-            if tc == 0.0 and nominal and ph.fastable and not mode.fresh and not tried:
-                fast, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, contact, inertia, step, buf, mode,
-                                                                g_prev, r_prev, u0, u1, h, slope)
-                if fast:
-                    g_prev, r_prev = g1, r1
-                    break
             buf.counts[COUNT_GENERAL] += 1
             tau = h - tc
             uc = u0 + slope * tc
@@ -163,7 +152,7 @@ def run(time, accel, phases, contact, inertia, step, buf):
                                               at_event, t_ev, uc, slope, t0 + tc, u0 + slope * tc)
             if status != GO_ON:
                 return Outcome(status, n_ev, done, status == OK, mode.pivot)
-        done = record_sample(buf, j, mode.pivot, fast, th1, roof1, vb1, p, ph, contact.lift_accel,
+        done = record_sample(buf, y, j, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel,
                              time[j + 1], u1)
         j += 1
     to_state(ph.V, y, x)
@@ -180,25 +169,54 @@ def any_nonzero(y):
 
 
 @njit(cache=True)
-def fast_run(ph, c, inertia, step, buf, mode, g_prev, r_prev, time, accel, j, p, done):
+def fast_run(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, p, done):
     """Steps j, j+1, … of phase p by :func:`fast_step` and :func:`record_sample` while
     each is nominal and no guard can have fired in it: the loop of the common case, a call
     of its own apart from the general path. Returns (the first step
     not taken: refused by the fast path, not nominal, or the record's last sample; the
-    Mode; the guarded output and its rate there; samples done)."""
+    Mode; the guarded output and its rate there; samples done).
+
+    The phase and the energy switch cannot change in a run of fast steps, so the loop
+    (:func:`fast_loop`) is compiled once for each of the four cases, each with its own work
+    only: one loop for all four kept the other phase's and the energy's values live in its
+    registers (a 2DOF step at rest without energy took 30 ns in it, 25 in its own)."""
+    if p == REST:
+        if buf.energy:
+            return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, REST, True, done)
+        return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, REST, False, done)
+    if buf.energy:
+        return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, ROCK, True, done)
+    return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, ROCK, False, done)
+
+
+@njit(cache=True, forceinline=True)
+def fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, p, energy, done):
+    """The loop of :func:`fast_run` for phase p (REST or ROCK) with the energy balance on
+    or off, both constants where it is inlined. The state and the next one trade places
+    after a step instead of being copied (a copy put a second store and load on the chain
+    from one step to the next); the state is in ``workspace.y`` again on return."""
+    ws = buf.workspace
+    y, flat, flat_new = ws.y, ws.flat, ws.flat_new
+    moved = False                                      # the state is in ws.ynew's memory
     last = time.size - 1
     while j < last:
         u0, u1 = accel[j], accel[j + 1]
         h = time[j + 1] - time[j]
         if not is_nominal(h, step.h, time[j + 1]):
             break
-        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0,
-                                                         u1, h, (u1 - u0) / h)
+        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, step, buf, mode, g_prev, r_prev, u0, u1, h,
+                                                         (u1 - u0) / h, p, energy, flat, flat_new)
         if not taken:
             break
+        flat, flat_new = flat_new, flat
+        moved = not moved
+        y = ws.ynew if moved else ws.y
         g_prev, r_prev = g1, r1
-        done = record_sample(buf, j, mode.pivot, True, th1, roof1, vb1, p, ph, c.lift_accel, time[j + 1], u1)
+        done = record_sample(buf, y, j, mode.pivot, True, th1, roof1, vb1, p, ph, c.lift_accel, time[j + 1],
+                             u1)
         j += 1
+    if moved:
+        copy_into(ws.flat, flat[:2 * ph.m])
     return j, mode, g_prev, r_prev, done
 
 
@@ -226,30 +244,30 @@ def is_nominal(h, h0, t1):
 
 
 @njit(cache=True, forceinline=True)
-def fast_step(ph, c, inertia, step, buf, mode, g_prev, r_prev, u0, u1, h, slope):
-    """A whole nominal step by its precomputed coefficients (ynew ← the state after it),
-    taken (y ← ynew, its work added) when no guard can have fired in it. Returns (taken,
+def fast_step(ph, c, step, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, energy, flat, flat_new):
+    """A whole nominal step by its precomputed coefficients from the state ``flat`` (y read as
+    floats) to ``flat_new``, taken (its work added) when no guard can have fired in it; the
+    caller makes ``flat_new`` the state. Returns (taken,
     Mode, the guarded output and its rate at the end (carried to the next step), θ, roof
     displacement, base shear at the end)."""
     rows, nv, ev, m = ph.rows, ph.nominal, ph.energy, ph.m
     ws = buf.workspace
     sgn, armed = mode.pivot, mode.armed
-    if mode.phase == REST:
+    if p == REST:
         suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(nv, rows, c, armed, sgn, g_prev, r_prev,
-                                                               ws.flat, ws.flat_new, u0, u1, h, slope)
+                                                               flat, flat_new, u0, u1, h, slope)
         th1 = 0.0
     else:
-        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(nv, rows, c, sgn, g_prev, r_prev, ws.flat,
-                                                        ws.flat_new, u0, u1, h)
+        suspect, g1, r1, roof1, vb1 = fast_rock_outputs(nv, rows, c, sgn, g_prev, r_prev, flat, flat_new,
+                                                        u0, u1, h)
         th1 = g1
     mode = Mode(mode.phase, sgn, mode.fresh, mode.lifted, armed)
     if suspect:
         return False, mode, g_prev, r_prev, th1, roof1, vb1
     roof1 += ph.ground[OUT_ROOF] * u1 + ph.pivot[OUT_ROOF] * sgn
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
-    if buf.energy:
-        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, ws.flat[:2 * m], ws.form, u0, u1, sgn))
-    copy_into(ws.flat, ws.flat_new[:2 * m])        # by parts, as fast_step_outputs wrote them
+    if energy:
+        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, flat[:2 * m], ws.form, u0, u1, sgn))
     return True, mode, g1, r1, th1, roof1, vb1
 
 
@@ -455,13 +473,12 @@ def pivot_acceleration(ph, sgn, y, u):
 
 
 @njit(cache=True, forceinline=True)
-def record_sample(buf, j, sgn, fast, th1, roof1, vb1, p, ph, lift_accel, t1, u1):
+def record_sample(buf, y, j, sgn, fast, th1, roof1, vb1, p, ph, lift_accel, t1, u1):
     """Sample j+1 (time t1, ground acceleration u1) reached in phase p: the peaks (from
     the fast step's outputs ``th1, roof1, vb1`` when it came by the fast path, else from
     y) and, rocking, the contact reaction's s·θ̈; a periodic flush of subnormal parts,
-    the stored series. Sample 0 (j = −1) is stored only. Returns the number of samples
-    done, j + 2."""
-    y = buf.workspace.y
+    the stored series; y is the state there. Sample 0 (j = −1) is stored only. Returns the
+    number of samples done, j + 2."""
     rows = ph.rows
     if j >= 0:
         if not fast:
