@@ -129,11 +129,12 @@ def building_from_dict(data: dict) -> Building:
     raise InputError("building.kind", f"unknown kind {kind!r} (shear, flexural, frame or custom)")
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=256)
 def _uniform_building(kind, stories, period, story_height, story_mass, damping, beam_column_ratio):
     """:func:`~rockflex.model.buildings.uniform_building`, once per set of values: a sweep
     over base parameters builds one building (and its modes) for all of them (a Building
-    is frozen)."""
+    is frozen). Room for a grid of a few hundred periods, which the spectrum's coordinates
+    walk again after its chunks."""
     return uniform_building(kind, stories, period, story_height=story_height, story_mass=story_mass,
                             damping=damping, beam_column_ratio=beam_column_ratio)
 
