@@ -96,11 +96,11 @@ def warm():
 
 def warm_sweep(pkg):
     """A small spectrum on package ``pkg`` (rockflex or the baseline): its sweep's compiled
-    engine loaded."""
+    engine loaded (two bases on each building: the shared rest phase's too)."""
     mod = importlib.import_module(pkg.__name__ + ".studies.sweep")
     t = np.arange(300) * 0.01
     recs = [pkg.Record(t, np.sin(t * w) * 3.0, name=f"warm {w}") for w in (4.0, 9.0)]
-    small = dict(spec(True), records=recs, sweep={"period": [0.5, 1.0], "aspect_ratio": [3.0]})
+    small = dict(spec(True), records=recs, sweep={"period": [0.5, 1.0], "aspect_ratio": [3.0, 5.0]})
     for model in ({"kind": "surrogate", "modes": 1}, {"kind": "full"}):
         with tempfile.TemporaryDirectory() as out:
             mod.run_spectrum(mod.spec_from_dict(dict(small, model=model)), out=out, workers=1)

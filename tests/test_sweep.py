@@ -339,3 +339,53 @@ def test_a_chunk_runs_its_systems_on_records_laid_out_once():
             assert np.array_equal(once[name], each[name], equal_nan=True), name
     with pytest.raises(rf.InputError, match="factors"):     # a batch's factors are its own
         run_records(hs, batch, [1.0, 1.0, 1.0])
+
+
+@pytest.mark.parametrize("base, model", [("section3-foundation", "surrogate"), ("section3-podium", "full")])
+def test_systems_that_share_their_rest_phase_run_it_once_bit_for_bit(base, model, monkeypatch):
+    """Systems that differ only in their base (aspect ratio, base mass) share the rest
+    phase: its motion from rest is taken once for all of them (simulate.SharedRest) and
+    each leaves it at the first step its own fast path refuses. Every field must equal,
+    bit for bit, one run_hybrid call per analysis. The records leave it early, late
+    (the slender bases uplift first) and never; one has uneven steps (the shared motion
+    ends at the first step that is not nominal) and one starts above the threshold of the
+    slenderest base (it uplifts at its first sample)."""
+    import importlib
+
+    from rockflex.studies.plan import make_plan
+    from rockflex.studies.tasks import compute_chunk
+    uneven_t = np.concatenate([np.arange(0.0, 2.0, 0.01), 2.0 + np.cumsum(np.full(150, 0.013))])
+    uneven = rf.Record(uneven_t, 2.5 * np.sin(2 * np.pi * uneven_t / 0.9), name="uneven")
+    t = np.arange(0.0, 3.0, 0.01)
+    jolt = rf.Record(t, np.where(t < 0.2, 6.0, 0.0) * np.cos(t), name="starts above")
+    recs = [rf.sine_pulse(0.5, 2.0, dt=0.01, duration=4.0), rf.ricker(0.8, 3.0, dt=0.01, duration=5.0),
+            rf.sine_pulse(1.2, 0.3, dt=0.01, duration=3.0), uneven, jolt]
+    if "foundation" in base:
+        sweep = {"period": [0.4, 1.0], "aspect_ratio": [2.0, 4.0, 7.0, 11.0], "base.mass": [5e4, 2e5]}
+    else:
+        sweep = {"period": [0.4, 1.0], "aspect_ratio": [2.0, 4.0, 7.0], "base.gamma": [5.0, 10.0]}
+    spec = sw.spec_from_dict({"system": base, "sweep": sweep, "records": recs,
+                              "model": {"kind": model}, "chunk_size": 40})
+    plan = make_plan(spec, "response")
+    records = tuple(spec.records)
+    simulate = importlib.import_module("rockflex.simulate")      # the module, not rf.simulate
+    made = []
+    real = simulate.SharedRest.__init__
+
+    def counting(self, hs, batch, reuse=None):
+        real(self, hs, batch, reuse)
+        made.append(self)
+    monkeypatch.setattr(simulate.SharedRest, "__init__", counting)
+    batched = [compute_chunk(plan, records, c) for c in range(plan.n_chunks)]
+    alone = [compute_chunk(plan, records, c, batched=False) for c in range(plan.n_chunks)]
+    for a, b in zip(batched, alone):
+        for name in a:
+            assert np.array_equal(a[name], b[name], equal_nan=True), name
+    assert made                                      # the rest phase was shared ...
+    for shared in made:                              # ... to each record's end or its first uneven step
+        for (_, members, *_), (_, _, limits) in zip(shared.batch.groups, shared.groups):
+            steps = [shared.batch.records[i].time.size - 1 for i in members]
+            names = [shared.batch.records[i].name for i in members]
+            assert list(limits) == [199 if name == "uneven" else n for name, n in zip(names, steps)]
+    ups = np.concatenate([c["uplifts"] for c in alone])
+    assert ups.any() and not ups.all()               # ... and left by some systems, not by others

@@ -46,7 +46,7 @@ from .model import contact as contact_model
 from .model import overturning as overturning_rule
 from .model.gravity import with_gravity
 from .model.ground_motion import Record
-from .model.hybrid import ROCK, HybridSystem
+from .model.hybrid import OUT_MO, OUT_ROOF, OUT_SHEAR, REST, ROCK, HybridSystem
 from .model.residual import ModeAccelerationSystem
 from .model.rocking import RockingSystem
 
@@ -574,8 +574,79 @@ class RecordBatch:
         return len(self.records)
 
 
+def rest_key(hs: HybridSystem, h0: float) -> bytes | None:
+    """What the rest phase's nominal steps of length h0 [s] read
+    (:func:`~rockflex.engine.shared.rest_prefix`): systems with equal keys share their motion
+    from rest until the first uplift. None for a rest phase advanced by matrix exponentials
+    (it has no nominal step)."""
+    phases = hs.kernel_arrays()
+    if phases.Z_rest.shape[0] > 0:
+        return None
+    step, m = step_coefficients(hs, h0, False), phases.sizes[REST]
+    parts = [np.float64(step.h)] + [c[REST, :m] for c in (step.E, step.C0, step.C1, step.CC)] + \
+        [phases.outputs[REST, r, :m] for r in (OUT_MO, OUT_ROOF, OUT_SHEAR)] + [phases.mo_rate_row[REST, :m]]
+    return b"".join(np.ascontiguousarray(a).tobytes() for a in parts)
+
+
+class SharedRest:
+    """The rest phase's motion from rest under every record of a :class:`RecordBatch`,
+    computed once for the systems that share it (equal :func:`rest_key`; a sweep's systems
+    that differ only in their base): per nominal-step group of the batch the state and the
+    four outputs at every sample and the steps taken (:func:`~rockflex.engine.shared.rest_prefix`).
+    :func:`run_records` given it runs each system from where its own guard leaves that
+    motion, with the numbers of a run of its own.
+
+    ``reuse``: a SharedRest no longer needed, whose arrays this one takes over (a fresh
+    array's pages are mapped at its first write: for the full model's states on a
+    sweep's batch, as long as the steps themselves)."""
+
+    def __init__(self, hs: HybridSystem, batch: RecordBatch, reuse: SharedRest | None = None):
+        from .engine.shared import rest_prefix
+        phases = hs.kernel_arrays()
+        m = phases.sizes[REST]
+        spare = list(reuse._arrays) if reuse is not None else []
+        self.batch, self.keys, self.groups, self._arrays = batch, [], [], []
+        for h0, _idx, time, accel, starts, _longest in batch.groups:
+            key = rest_key(hs, h0)
+            self.keys.append(key)
+            if key is None:
+                self.groups.append(None)
+                continue
+            step = step_coefficients(hs, h0, False)
+            store = _take(spare, time.size * (2 * m + 4))
+            self._arrays.append(store)
+            series = store[:time.size * 2 * m].reshape(time.size, 2 * m)
+            outputs = store[time.size * 2 * m:time.size * (2 * m + 4)].reshape(time.size, 4)
+            limits = np.zeros(starts.size - 1, np.int64)
+            rows = phases.outputs[REST, :, :m]
+            rest_prefix(time, accel, starts, step.E[REST, :m], step.C0[REST, :m], step.C1[REST, :m],
+                        step.CC[REST, :m], rows[OUT_MO], phases.mo_rate_row[REST, :m], rows[OUT_ROOF],
+                        rows[OUT_SHEAR], step.h, series, outputs, limits, np.zeros(2 * m), np.zeros(2 * m))
+            self.groups.append((series, outputs, limits))
+
+    def prefix(self, hs: HybridSystem, g: int):
+        """(series, outputs, limits) of group g of the batch for ``hs``, or None when ``hs``
+        does not share this rest phase."""
+        if self.groups[g] is None or rest_key(hs, self.batch.groups[g][0]) != self.keys[g]:
+            return None
+        return self.groups[g]
+
+
+def _take(spare: list, size: int) -> np.ndarray:
+    """An array of at least ``size`` floats: the first of ``spare`` that is large enough
+    (taken out of it), else a new one."""
+    for i, a in enumerate(spare):
+        if a.size >= size:
+            return spare.pop(i)
+    return np.empty(size)
+
+
+_NO_PREFIX = (np.zeros((0, 0)), np.zeros((0, 4)), np.zeros(0, np.int64))
+
+
 def run_records(hs: HybridSystem, records, factors=None, *,
-                overturning: str = overturning_rule.DEFAULT_RULE) -> dict[str, np.ndarray]:
+                overturning: str = overturning_rule.DEFAULT_RULE,
+                shared: SharedRest | None = None) -> dict[str, np.ndarray]:
     """The peaks of ``records`` (each times its entry of ``factors``, default 1; or a
     :class:`RecordBatch` of them, prepared once for many systems) on one prepared system:
     ``{field of Peaks: (R,) array}`` (``overturning_time`` NaN where None),
@@ -585,7 +656,9 @@ def run_records(hs: HybridSystem, records, factors=None, *,
     The records of one nominal step run in one compiled call
     (:func:`rockflex.engine.batch.run_batch`); a run that the free-motion rule leaves
     undecided at the record's end is continued from there by its tail of zero input, and
-    one that overflows its event slots is run again alone, by :func:`run_hybrid`."""
+    one that overflows its event slots is run again alone, by :func:`run_hybrid`. With
+    ``shared`` (a :class:`SharedRest` of the same RecordBatch) a system that shares its rest
+    phase starts each record from where it leaves that motion: the same numbers, bit for bit."""
     from .engine.batch import (
         OUTCOME_EVENTS,
         OUTCOME_FIELDS,
@@ -599,13 +672,16 @@ def run_records(hs: HybridSystem, records, factors=None, *,
     if isinstance(records, RecordBatch) and factors is not None:
         raise InputError("factors", "a RecordBatch holds its own factors: give them to RecordBatch")
     batch = records if isinstance(records, RecordBatch) else RecordBatch(records, factors)
+    if shared is not None and shared.batch is not batch:
+        raise InputError("shared", "must be the SharedRest of the same RecordBatch")
     out = {name: np.zeros(len(batch), dtype=dtype) for name, dtype in PEAK_FIELDS.items()}
     alone = []                                      # (index, first part or None): run by run_hybrid
     phases = hs.kernel_arrays()
     theta_bound = overturning_rule.bound(hs, rule)
     contact = contact_record(hs, theta_bound, contact_model.lift_off_acceleration(hs.system))
     inertia = inertia_record(hs)
-    for h0, idx, time, accel, starts, longest in batch.groups:
+    for g, (h0, idx, time, accel, starts, longest) in enumerate(batch.groups):
+        prefix = (shared.prefix(hs, g) if shared is not None else None) or _NO_PREFIX
         buf = empty_buffers(1, phases.lam.shape[1], hs.state_size, 1024 + longest // 4, False, False,
                             dense_size(phases))
         R = idx.size
@@ -613,7 +689,7 @@ def run_records(hs: HybridSystem, records, factors=None, *,
         states, ends = np.zeros((R, hs.state_size)), np.zeros((R, phases.lam.shape[1]), complex)
         outcomes, last = np.zeros((R, OUTCOME_FIELDS), np.int64), np.zeros(R)
         run_batch(time, accel, starts, phases, contact, inertia, step_coefficients(hs, h0, False), buf, peaks,
-                  counts, states, ends, outcomes, last)
+                  counts, states, ends, outcomes, last, *prefix)
         overturned = outcomes[:, OUTCOME_OVERTURNED] != 0
         out["theta_max"][idx] = peaks[:, PEAK_THETA]
         out["roof_displacement_max"][idx] = peaks[:, PEAK_ROOF]

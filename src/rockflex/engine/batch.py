@@ -17,6 +17,7 @@ from numba import njit
 from .kernel import run
 from .propagation import copy_into
 from .records import PEAK_LIFT_OFF_TIME
+from .shared import run_shared
 
 __all__ = ["run_batch", "reset_buffers", "OUTCOME_STATUS", "OUTCOME_EVENTS", "OUTCOME_SAMPLES",
            "OUTCOME_OVERTURNED", "OUTCOME_PIVOT", "OUTCOME_FIELDS"]
@@ -52,19 +53,25 @@ def reset_buffers(buf, n_events):
 
 @njit(cache=True, _nrt=False)      # no reference counts, as in kernel.run
 def run_batch(time, accel, starts, phases, contact, inertia, step, buffers, peaks, counts, states, ends,
-              outcomes, last_event):
-    """Integrate records r = 0 … R−1, samples ``starts[r]:starts[r+1]`` of ``time`` and
-    ``accel`` (every record of step ``step.h``), each from rest in freshly zeroed ``buffers``
-    (``store`` off). Row r of ``peaks`` (R, 5), ``counts`` (R, 3), ``states`` (R, n), ``ends``
-    (R, m) (the final state in the eigenbasis of the final pivot's phase, from which a run
-    can be continued), ``outcomes`` (R, OUTCOME_FIELDS) and ``last_event`` (R,) [s] receives
-    that run's results; a run that ran out of event slots has status EVENTS_FULL in its row (run it
-    alone with more room)."""
+              outcomes, last_event, series, outputs, limits):
+    """Integrate records r = 0 … R−1, samples ``starts[r]:starts[r+1]`` of ``time`` and ``accel``
+    (every record of step ``step.h``), each from rest in freshly zeroed ``buffers`` (``store`` off);
+    with a rest phase shared with other systems (``series``, ``outputs``, ``limits`` of
+    :func:`~rockflex.engine.shared.rest_prefix` on the same records; or ``series`` of no rows: none)
+    from the first step this system leaves it. Row r of ``peaks`` (R, 5), ``counts`` (R, 3),
+    ``states`` (R, n), ``ends`` (R, m) (the final state in the eigenbasis of the final pivot's
+    phase, from which a run can be continued), ``outcomes`` (R, OUTCOME_FIELDS) and ``last_event``
+    (R,) [s] receives that run's results; a run that ran out of event slots has status EVENTS_FULL
+    in its row (run it alone with more room)."""
     n_ev = buffers.events.time.size
     for r in range(starts.size - 1):
         reset_buffers(buffers, n_ev)
         a, b = starts[r], starts[r + 1]
-        out = run(time[a:b], accel[a:b], phases, contact, inertia, step, buffers)
+        if series.shape[0] > 0:
+            out = run_shared(time[a:b], accel[a:b], series[a:b], outputs[a:b], limits[r], phases, contact,
+                             inertia, step, buffers)
+        else:
+            out = run(time[a:b], accel[a:b], phases, contact, inertia, step, buffers)
         n_ev = out.n_events
         copy_into(peaks[r], buffers.peaks)
         copy_into(counts[r], buffers.counts)

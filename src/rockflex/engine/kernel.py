@@ -60,7 +60,7 @@ from .records import (
 )
 from .resets import come_to_rest, impact, lift_off, overturn, undo_uplift, uplift_pivot
 
-__all__ = ["run", "phase_views", "is_nominal", "fast_run", "fast_step", "fast_rest_outputs",
+__all__ = ["run", "run_from", "phase_views", "is_nominal", "fast_run", "fast_step", "fast_rest_outputs",
            "fast_rock_outputs", "next_event", "next_uplift", "next_rocking_event", "finish_substep",
            "handle_event", "update_peaks", "track_reaction", "pivot_acceleration", "record_sample",
            "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
@@ -118,8 +118,22 @@ def run(time, accel, phases, contact, inertia, step, buf):
             ph = phase_views(phases, step, buf, nk, p)
     done = record_sample(buf, y, -1, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel, time[0],
                          accel[0])
+    return run_from(time, accel, phases, contact, inertia, step, buf, 0, mode, g_prev, r_prev, done, n_ev)
+
+
+@njit(cache=True, _nrt=False)
+def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, r_prev, done, n_ev):
+    """The loop of :func:`run` from sample j on, the state y in ``buf.workspace`` and the run so far
+    in ``buf`` (its peaks and counts, ``n_ev`` events), in ``mode``, the guarded output and
+    its rate ``g_prev, r_prev`` at sample j as the fast path carries them, ``done``
+    samples done: a run started by :func:`run`, or one whose steps up to j were taken
+    elsewhere by the same arithmetic (:mod:`.shared`). Returns the
+    :class:`~rockflex.engine.records.Outcome` of the whole run."""
+    y, x = buf.workspace.y, buf.state
+    nk = contact.modes + 1
+    p = mode.phase
+    ph = phase_views(phases, step, buf, nk, p)
     last = time.size - 1
-    j = 0
     while j < last:
         if ph.fastable and not mode.fresh:             # as many fast steps in a row as it takes
             j, mode, g_prev, r_prev, done = fast_run(ph, contact, step, buf, mode, g_prev, r_prev,

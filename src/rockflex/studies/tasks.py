@@ -8,7 +8,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.hybrid import HybridSystem
-from ..simulate import PEAK_FIELDS, LiftOffWarning, Peaks, RecordBatch, model_system, run_hybrid, run_records
+from ..simulate import (
+    PEAK_FIELDS,
+    LiftOffWarning,
+    Peaks,
+    RecordBatch,
+    SharedRest,
+    model_system,
+    rest_key,
+    run_hybrid,
+    run_records,
+)
 from .collapse import collapse_scale
 from .plan import Plan
 from .spec import build_system
@@ -45,8 +55,10 @@ def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dic
     fields of :func:`fields`). The system is built once per run of units that share it,
     and a response plan's analyses on it run as one batch
     (:func:`~rockflex.simulate.run_records`, on records laid end to end once for every
-    system that runs the same ones; ``batched=False``: one
-    :func:`~rockflex.simulate.run_hybrid` call each, the same numbers bit for bit)."""
+    system that runs the same ones; the motion from rest of systems that share their rest
+    phase, :class:`~rockflex.simulate.SharedRest`, computed once for all of them;
+    ``batched=False``: one :func:`~rockflex.simulate.run_hybrid` call each, the same numbers
+    bit for bit)."""
     start, stop = plan.chunk_range(cid)
     n = stop - start
     ns = len(plan.axes)
@@ -55,32 +67,55 @@ def compute_chunk(plan: Plan, records, cid: int, *, batched: bool = True) -> dic
     sflat = np.ravel_multi_index(idx[:ns], sys_shape) if ns else np.zeros(n, dtype=np.int64)
     load = idx[ns:]
     out = {name: np.zeros(n, dtype=dt) for name, dt in fields(plan).items()}
-    prepared, batch = None, None                    # the loads of the last batch, its RecordBatch
+    runs = []                                       # (first unit, stop, system): units on one system
+    j = 0
+    while j < n:
+        stop_j = j + 1
+        while stop_j < n and sflat[stop_j] == sflat[j]:
+            stop_j += 1
+        runs.append((j, stop_j, _hybrid(plan, sys_shape, int(sflat[j]))))
+        j = stop_j
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        j = 0
-        while j < n:                                   # a run of units on one system
-            stop_j = j + 1
-            while stop_j < n and sflat[stop_j] == sflat[j]:
-                stop_j += 1
-            hs = _hybrid(plan, sys_shape, int(sflat[j]))
-            if plan.kind == "response":
-                loads = [_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j)]
-                if batched:
-                    if loads != prepared:
-                        prepared = loads
-                        batch = RecordBatch([records[ri] for ri, _ in loads], [f for _, f in loads])
-                    peaks = run_records(hs, batch, overturning=plan.overturning)
-                    for name in RESPONSE_FIELDS:
-                        out[name][j:stop_j] = peaks[name]
-                else:
-                    for u, (ri, f) in zip(range(j, stop_j), loads):
-                        _store_peaks(_response_unit(plan, records, hs, ri, f), out, u)
-            else:
+        if plan.kind == "response" and batched:
+            _response_batches(plan, records, runs, load, out)
+        elif plan.kind == "response":
+            for j, stop_j, hs in runs:
+                for u in range(j, stop_j):
+                    ri, f = _response_load(plan, [int(a[u]) for a in load])
+                    _store_peaks(_response_unit(plan, records, hs, ri, f), out, u)
+        else:
+            for j, stop_j, hs in runs:
                 for u in range(j, stop_j):
                     _collapse_unit(plan, records, hs, int(load[0][u]), out, u)
-            j = stop_j
     return out
+
+
+def _response_batches(plan: Plan, records, runs, load, out: dict):
+    """The analyses of a response plan's runs of units, one batch per system
+    (:func:`~rockflex.simulate.run_records`): the records laid end to end once for every
+    system that runs the same ones, and the motion from rest once for every two or more of
+    those systems that share their rest phase."""
+    batches: dict = {}                              # loads → RecordBatch
+    work = []
+    for j, stop_j, hs in runs:
+        loads = tuple(_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j))
+        if loads not in batches:
+            batches[loads] = RecordBatch([records[ri] for ri, _ in loads], [f for _, f in loads])
+        batch = batches[loads]
+        work.append((j, stop_j, hs, batch, tuple(rest_key(hs, g[0]) for g in batch.groups)))
+    sharing: dict = {}                              # (batch, keys) → the systems with them, in order
+    for item in work:
+        sharing.setdefault((id(item[3]), item[4]), []).append(item)
+    shared = None                                   # the SharedRest of the systems being run
+    for (_, keys), items in sharing.items():
+        share = len(items) > 1 and any(k is not None for k in keys)
+        if share:
+            shared = SharedRest(items[0][2], items[0][3], reuse=shared)
+        for j, stop_j, hs, batch, _ in items:
+            peaks = run_records(hs, batch, overturning=plan.overturning, shared=shared if share else None)
+            for name in RESPONSE_FIELDS:
+                out[name][j:stop_j] = peaks[name]
 
 
 def _hybrid(plan: Plan, sys_shape, si: int) -> HybridSystem:
