@@ -7,8 +7,6 @@ a simulation does not import scipy (a third of its start-up).
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 __all__ = ["eigh_diagonal_mass", "balance_scaling", "BALANCE_RADIX", "BALANCE_FACTOR"]
@@ -47,8 +45,11 @@ def balance_scaling(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     the power of 2 that best equalizes their norms, until a sweep changes none.
 
     A : (n, n) real, finite. Returns ``(B, d)``, (n, n) and (n,), as
-    ``scipy.linalg.matrix_balance(A, permute=False, separate=True)`` gives ``(B, (d, _))``.
+    ``scipy.linalg.matrix_balance(A, permute=False, separate=True)`` gives ``(B, (d, _))``
+    (the sweeps in :func:`rockflex.model.gebal.balance_in_place`).
     """
+    from .gebal import balance_in_place  # compiled: numba is imported where it is used
+
     a = np.array(A, dtype=float)                  # a copy, rescaled in place
     if not np.isfinite(a).all():
         raise ValueError("balance_scaling: the matrix has non-finite entries")
@@ -58,31 +59,5 @@ def balance_scaling(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sfmin1, sfmax1 = _SAFE_MIN, 1.0 / _SAFE_MIN
     sfmin2 = sfmin1 * radix
     sfmax2 = 1.0 / sfmin2
-    changed = True
-    while changed:
-        changed = False
-        for i in range(n):
-            col, row = a[:, i], a[i]
-            c, r = math.sqrt(col @ col), math.sqrt(row @ row)
-            if c == 0.0 or r == 0.0:
-                continue
-            g, f, s = r / radix, 1.0, c + r
-            if not (c < g or c / radix >= r):         # neither loop below runs: ca, ra unread
-                continue
-            ca, ra = float(np.abs(col).max()), float(np.abs(row).max())
-            while c < g and max(f, c, ca) < sfmax2 and min(r, g, ra) > sfmin2:
-                f, c, ca, r, g, ra = f * radix, c * radix, ca * radix, r / radix, g / radix, ra / radix
-            g = c / radix
-            while g >= r and max(r, ra) < sfmax2 and min(f, c, g, ca) > sfmin2:
-                f, c, g, ca, r, ra = f / radix, c / radix, g / radix, ca / radix, r * radix, ra * radix
-            if c + r >= BALANCE_FACTOR * s:
-                continue
-            if f < 1.0 and scale[i] < 1.0 and f * scale[i] <= sfmin1:
-                continue
-            if f > 1.0 and scale[i] > 1.0 and scale[i] >= sfmax1 / f:
-                continue
-            scale[i] *= f
-            changed = True
-            row *= 1.0 / f
-            col *= f
+    balance_in_place(a, scale, radix, BALANCE_FACTOR, sfmin1, sfmax1, sfmin2, sfmax2)
     return a, scale
