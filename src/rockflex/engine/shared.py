@@ -23,9 +23,9 @@ from numba import njit
 from ..model.first_order_hold import TINY
 from ..model.hybrid import OUT_ROOF, OUT_SHEAR, REST
 from .guards import hermite_may_cross
-from .kernel import FLUSH_INTERVAL, any_nonzero, is_nominal, run, run_from, update_peaks
+from .kernel import FLUSH_INTERVAL, any_nonzero, is_nominal, run, run_from
 from .propagation import copy_into, fast_step_outputs
-from .records import Mode
+from .records import PEAK_ROOF, PEAK_SHEAR, Mode
 
 __all__ = ["rest_prefix", "run_shared"]
 
@@ -92,24 +92,31 @@ def run_shared(time, accel, series, outputs, limit, phases, contact, inertia, st
     r_prev = 0.0
     m_r, mo_ground, rate_beta = contact.m_r, contact.mo_ground, phases.mo_rate_beta[REST]
     ground, pivot = phases.out_ground[REST], phases.out_pivot[REST]
+    g_roof, g_shear, p_roof, p_shear = ground[OUT_ROOF], ground[OUT_SHEAR], pivot[OUT_ROOF], pivot[OUT_SHEAR]
+    roof_peak, shear_peak = buf.peaks[PEAK_ROOF], buf.peaks[PEAK_SHEAR]   # update_peaks', in registers
     sgn = 0.0
     j = 0
     while j < limit:                                  # fast_rest_outputs and fast_step, this system's terms
         u0, u1 = accel[j], accel[j + 1]
         h = time[j + 1] - time[j]
         slope = (u1 - u0) / h
-        mo1, dmo1, roof1, vb1 = outputs[j + 1, 0], outputs[j + 1, 1], outputs[j + 1, 2], outputs[j + 1, 3]
+        out = outputs[j + 1]
+        mo1, dmo1, roof1, vb1 = out[0], out[1], out[2], out[3]
         mo1 += mo_ground * u1
         dmo1 += rate_beta * u1 + mo_ground * slope
         if (mo1 - m_r > 0.0 or -mo1 - m_r > 0.0
                 or hermite_may_cross(g_prev - m_r, r_prev, mo1 - m_r, dmo1, h)
                 or hermite_may_cross(-g_prev - m_r, -r_prev, -mo1 - m_r, -dmo1, h)):
             break
-        roof1 += ground[OUT_ROOF] * u1 + pivot[OUT_ROOF] * sgn
-        vb1 += ground[OUT_SHEAR] * u1 + pivot[OUT_SHEAR] * sgn
-        update_peaks(buf.peaks, 0.0, roof1, vb1)
+        roof1 += g_roof * u1 + p_roof * sgn
+        vb1 += g_shear * u1 + p_shear * sgn
+        if abs(roof1) > roof_peak:
+            roof_peak = abs(roof1)
+        if abs(vb1) > shear_peak:
+            shear_peak = abs(vb1)
         g_prev, r_prev = mo1, dmo1
         j += 1
+    buf.peaks[PEAK_ROOF], buf.peaks[PEAK_SHEAR] = roof_peak, shear_peak
     copy_into(buf.workspace.flat, series[j])
     return run_from(time, accel, phases, contact, inertia, step, buf, j, Mode(REST, sgn, False, False, True),
                     g_prev, r_prev, j + 1, 0)
