@@ -76,3 +76,21 @@ def test_balancing_leaves_a_balanced_matrix_alone_and_rejects_non_finite_entries
     np.testing.assert_array_equal(B, B_ref)
     with pytest.raises(ValueError, match="non-finite"):
         balance_scaling(np.array([[1.0, np.nan], [0.0, 1.0]]))
+
+
+@pytest.mark.parametrize("name,system", list(_systems()), ids=[n for n, _ in _systems()])
+def test_the_compiled_balancing_sweeps_are_the_python_ones_bit_for_bit(name, system):
+    """balance_scaling runs its sweeps compiled where numba is loaded and in Python where
+    it is not: the two must give the same bits (and both scipy's, above)."""
+    from rockflex.model import linalg
+    from rockflex.model.gebal import balance_in_place
+    safe = linalg._SAFE_MIN
+    limits = (safe, 1.0 / safe, safe * linalg.BALANCE_RADIX, 1.0 / (safe * linalg.BALANCE_RADIX))
+    for modes in sorted({1, system.building.stories}):
+        A = HybridSystem(system, modes).A[ROCK]
+        B_py, d_py = linalg.balance_sweeps(A.copy(), linalg.BALANCE_RADIX, linalg.BALANCE_FACTOR, *limits)
+        B, d = A.copy(), np.ones(A.shape[0])
+        balance_in_place(B, d, linalg.BALANCE_RADIX, linalg.BALANCE_FACTOR, *limits)
+        np.testing.assert_array_equal(B_py, B)
+        np.testing.assert_array_equal(d_py, d)
+        assert not np.array_equal(d, np.ones_like(d)) or np.array_equal(B, A)

@@ -5,7 +5,9 @@ One concept per module: :mod:`.kernel` the loop (:func:`~rockflex.engine.kernel.
 :mod:`.propagation` the exact solution of a phase, :mod:`.guards` guard values and their
 crossings, :mod:`.resets` the resets at events, :mod:`.energy` the energy balance,
 :mod:`.coefficients` the nominal step (numpy), :mod:`.records` the typed records,
-:mod:`.events` the named constants. Imports ``model`` and the core only.
+:mod:`.events` the named constants, :mod:`.batch` many records in one compiled call,
+:mod:`.shared` the rest phase's motion once for the systems that share it. Imports
+``model`` and the core only.
 
 numba caches each compiled function keyed on its own source file only: the cached
 ``kernel.run`` holds the code of every engine module it calls, so after editing

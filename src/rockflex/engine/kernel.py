@@ -12,7 +12,10 @@
    its reset (:mod:`.resets`), from which the step goes on in the phase that follows;
 3. :func:`record_sample` — the peaks and the stored series at the sample.
 
-The loop carries the discrete state in a :class:`~rockflex.engine.records.Mode`; the
+The loop, :func:`run_from`, can also be entered mid-record by a run whose steps up to
+there were taken elsewhere by the same arithmetic (:mod:`.shared`: the rest phase that a
+sweep's systems share). It carries the discrete state in a
+:class:`~rockflex.engine.records.Mode`; the
 peaks and the work are accumulated by one helper each (:func:`update_peaks`,
 :func:`~rockflex.engine.energy.add_work`).
 
