@@ -74,8 +74,7 @@ def _plot_forwarding_lines(path: Path) -> set[int]:
 ALL = list(_modules())
 
 # being removed: each entry is a violation still on main (the set is to be empty)
-KNOWN_EXCEPTIONS = {
-}
+KNOWN_EXCEPTIONS: set[str] = set()
 
 
 @pytest.mark.parametrize("path,parts", ALL, ids=[".".join(p) for _, p in ALL])

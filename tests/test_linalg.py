@@ -79,18 +79,23 @@ def test_balancing_leaves_a_balanced_matrix_alone_and_rejects_non_finite_entries
 
 
 @pytest.mark.parametrize("name,system", list(_systems()), ids=[n for n, _ in _systems()])
-def test_the_compiled_balancing_sweeps_are_the_python_ones_bit_for_bit(name, system):
-    """balance_scaling runs its sweeps compiled where numba is loaded and in Python where
-    it is not: the two must give the same bits (and both scipy's, above)."""
+def test_the_compiled_balancing_sweeps_are_the_python_ones_bit_for_bit(name, system, monkeypatch):
+    """balance_scaling runs its sweeps compiled where numba is loaded and as Python on lists
+    of floats where it is not (one function: rockflex.model.gebal compiles
+    balance_loop.balance_sweeps): the two must give the same bits, and both scipy's."""
+    import sys
+
+    import rockflex.model.gebal  # noqa: F401  (numba loaded: the compiled path)
     from rockflex.model import linalg
-    from rockflex.model.gebal import balance_in_place
-    safe = linalg._SAFE_MIN
-    limits = (safe, 1.0 / safe, safe * linalg.BALANCE_RADIX, 1.0 / (safe * linalg.BALANCE_RADIX))
     for modes in sorted({1, system.building.stories}):
         A = HybridSystem(system, modes).A[ROCK]
-        B_py, d_py = linalg.balance_sweeps(A.copy(), linalg.BALANCE_RADIX, linalg.BALANCE_FACTOR, *limits)
-        B, d = A.copy(), np.ones(A.shape[0])
-        balance_in_place(B, d, linalg.BALANCE_RADIX, linalg.BALANCE_FACTOR, *limits)
+        assert "numba" in sys.modules
+        B, d = linalg.balance_scaling(A)
+        with monkeypatch.context() as m:
+            m.delitem(sys.modules, "numba")            # as in a process that has not loaded it
+            B_py, d_py = linalg.balance_scaling(A)
         np.testing.assert_array_equal(B_py, B)
         np.testing.assert_array_equal(d_py, d)
-        assert not np.array_equal(d, np.ones_like(d)) or np.array_equal(B, A)
+        B_ref, (d_ref, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+        np.testing.assert_array_equal(d_py, d_ref)
+        np.testing.assert_array_equal(B_py, B_ref)

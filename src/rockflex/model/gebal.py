@@ -1,57 +1,13 @@
-"""The sweeps of LAPACK's xGEBAL (job 'S') compiled (numba): the loop of
-:func:`rockflex.model.linalg.balance_scaling`, imported where it is called (building a
-system's modes does not load numba). In Python the loop cost 1.1 ms per 22×22 matrix, a
-tenth of a sweep's analyses of the full 10-story model."""
+"""The sweeps of LAPACK's xGEBAL (job 'S'), :func:`rockflex.model.balance_loop.balance_sweeps`,
+compiled (numba): imported by :func:`~rockflex.model.linalg.balance_scaling` only where
+numba is loaded already (building a system's modes does not load it). As Python they cost
+1–2 ms per 22×22 matrix, a tenth of a sweep's analyses of the full 10-story model."""
 from __future__ import annotations
-
-import math
 
 from numba import njit
 
+from .balance_loop import balance_sweeps
+
 __all__ = ["balance_in_place"]
 
-
-@njit(cache=True)
-def balance_in_place(a, scale, radix, factor, sfmin1, sfmax1, sfmin2, sfmax2):
-    """Rescale row and column i of ``a`` (n, n) by the power of ``radix`` that best equalizes
-    their 2-norms, sweep after sweep until one changes none; ``scale`` (n,) ← the product of
-    each i's factors (xGEBAL, job 'S', the 2-norms of LAPACK ≥ 3.5)."""
-    n = a.shape[0]
-    changed = True
-    while changed:
-        changed = False
-        for i in range(n):
-            c = 0.0
-            r = 0.0
-            for k in range(n):
-                c += a[k, i] * a[k, i]
-                r += a[i, k] * a[i, k]
-            c, r = math.sqrt(c), math.sqrt(r)
-            if c == 0.0 or r == 0.0:
-                continue
-            g, f, s = r / radix, 1.0, c + r
-            if not (c < g or c / radix >= r):         # neither loop below runs: ca, ra unread
-                continue
-            ca = 0.0
-            ra = 0.0
-            for k in range(n):
-                ca = max(ca, abs(a[k, i]))
-                ra = max(ra, abs(a[i, k]))
-            while c < g and max(f, c, ca) < sfmax2 and min(r, g, ra) > sfmin2:
-                f, c, ca, r, g, ra = f * radix, c * radix, ca * radix, r / radix, g / radix, ra / radix
-            g = c / radix
-            while g >= r and max(r, ra) < sfmax2 and min(f, c, g, ca) > sfmin2:
-                f, c, g, ca, r, ra = f / radix, c / radix, g / radix, ca / radix, r * radix, ra * radix
-            if c + r >= factor * s:
-                continue
-            if f < 1.0 and scale[i] < 1.0 and f * scale[i] <= sfmin1:
-                continue
-            if f > 1.0 and scale[i] > 1.0 and scale[i] >= sfmax1 / f:
-                continue
-            scale[i] *= f
-            changed = True
-            inv = 1.0 / f
-            for k in range(n):
-                a[i, k] *= inv
-            for k in range(n):
-                a[k, i] *= f
+balance_in_place = njit(cache=True)(balance_sweeps)

@@ -7,12 +7,13 @@ a simulation does not import scipy (a third of its start-up).
 """
 from __future__ import annotations
 
-import math
 import sys
 
 import numpy as np
 
-__all__ = ["eigh_diagonal_mass", "balance_scaling", "balance_sweeps", "BALANCE_RADIX", "BALANCE_FACTOR"]
+from .balance_loop import balance_sweeps
+
+__all__ = ["eigh_diagonal_mass", "balance_scaling", "BALANCE_RADIX", "BALANCE_FACTOR"]
 
 BALANCE_RADIX = 2.0
 """The balancing scales by powers of this (exact in binary floating point)."""
@@ -48,11 +49,13 @@ def balance_scaling(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     the power of 2 that best equalizes their norms, until a sweep changes none.
 
     A : (n, n) real, finite. Returns ``(B, d)``, (n, n) and (n,), as
-    ``scipy.linalg.matrix_balance(A, permute=False, separate=True)`` gives ``(B, (d, _))``
+    ``scipy.linalg.matrix_balance(A, permute=False, separate=True)`` gives ``(B, (d, _))``.
+
     The sweeps run compiled (:func:`rockflex.model.gebal.balance_in_place`) where numba is
-    loaded already (a simulation's process: 1.1 ms of Python per 22×22 matrix was a tenth
-    of a sweep of the full 10-story model), else in Python (:func:`balance_sweeps`: building
-    a system loads no numba): the same operations in the same order, so the same bits.
+    loaded already (a simulation's process: 1–2 ms of Python per 22×22 matrix was a tenth
+    of a sweep of the full 10-story model), else as Python on lists of floats (building a
+    system loads no numba): one function, :func:`rockflex.model.balance_loop.balance_sweeps`,
+    so the same bits.
     """
     a = np.array(A, dtype=float)                  # a copy, rescaled in place
     if not np.isfinite(a).all():
@@ -63,55 +66,11 @@ def balance_scaling(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sfmin1, sfmax1 = _SAFE_MIN, 1.0 / _SAFE_MIN
     sfmin2 = sfmin1 * radix
     sfmax2 = 1.0 / sfmin2
+    limits = (radix, BALANCE_FACTOR, sfmin1, sfmax1, sfmin2, sfmax2)
     if "numba" in sys.modules:
         from .gebal import balance_in_place
-        balance_in_place(a, scale, radix, BALANCE_FACTOR, sfmin1, sfmax1, sfmin2, sfmax2)
+        balance_in_place(a, scale, *limits)
         return a, scale
-    return balance_sweeps(a, radix, BALANCE_FACTOR, sfmin1, sfmax1, sfmin2, sfmax2)
-
-
-def balance_sweeps(a: np.ndarray, radix, factor, sfmin1, sfmax1, sfmin2, sfmax2):
-    """The sweeps of :func:`rockflex.model.gebal.balance_in_place` in Python floats (the
-    same operations in the same order): ``(the balanced a, the scales)``."""
-    rows = a.tolist()
-    n = len(rows)
-    scale = [1.0] * n
-    changed = True
-    while changed:
-        changed = False
-        for i in range(n):
-            row = rows[i]
-            c = 0.0
-            r = 0.0
-            for k in range(n):
-                c += rows[k][i] * rows[k][i]
-                r += row[k] * row[k]
-            c, r = math.sqrt(c), math.sqrt(r)
-            if c == 0.0 or r == 0.0:
-                continue
-            g, f, s = r / radix, 1.0, c + r
-            if not (c < g or c / radix >= r):         # neither loop below runs: ca, ra unread
-                continue
-            ca, ra = 0.0, 0.0
-            for k in range(n):
-                ca = max(ca, abs(rows[k][i]))
-                ra = max(ra, abs(row[k]))
-            while c < g and max(f, c, ca) < sfmax2 and min(r, g, ra) > sfmin2:
-                f, c, ca, r, g, ra = f * radix, c * radix, ca * radix, r / radix, g / radix, ra / radix
-            g = c / radix
-            while g >= r and max(r, ra) < sfmax2 and min(f, c, g, ca) > sfmin2:
-                f, c, g, ca, r, ra = f / radix, c / radix, g / radix, ca / radix, r * radix, ra * radix
-            if c + r >= factor * s:
-                continue
-            if f < 1.0 and scale[i] < 1.0 and f * scale[i] <= sfmin1:
-                continue
-            if f > 1.0 and scale[i] > 1.0 and scale[i] >= sfmax1 / f:
-                continue
-            scale[i] *= f
-            changed = True
-            inv = 1.0 / f
-            for k in range(n):
-                row[k] *= inv
-            for k in range(n):
-                rows[k][i] *= f
-    return np.array(rows, dtype=float).reshape(a.shape), np.array(scale)
+    rows, factors = a.tolist(), scale.tolist()      # Python floats: ~5x faster than array items
+    balance_sweeps(rows, factors, *limits)
+    return np.array(rows, dtype=float).reshape(a.shape), np.array(factors)
