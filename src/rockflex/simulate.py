@@ -578,14 +578,22 @@ def rest_key(hs: HybridSystem, h0: float) -> bytes | None:
     """What the rest phase's nominal steps of length h0 [s] read
     (:func:`~rockflex.engine.shared.rest_prefix`): systems with equal keys share their motion
     from rest until the first uplift. None for a rest phase advanced by matrix exponentials
-    (it has no nominal step)."""
-    phases = hs.kernel_arrays()
-    if phases.Z_rest.shape[0] > 0:
-        return None
-    step, m = step_coefficients(hs, h0, False), phases.sizes[REST]
-    parts = [np.float64(step.h)] + [c[REST, :m] for c in (step.E, step.C0, step.C1, step.CC)] + \
-        [phases.outputs[REST, r, :m] for r in (OUT_MO, OUT_ROOF, OUT_SHEAR)] + [phases.mo_rate_row[REST, :m]]
-    return b"".join(np.ascontiguousarray(a).tobytes() for a in parts)
+    (it has no nominal step). Computed once per system and h0, as its steps are."""
+    keys = _REST_KEYS.setdefault(hs, {})
+    if h0 not in keys:
+        phases = hs.kernel_arrays()
+        if phases.Z_rest.shape[0] > 0:
+            keys[h0] = None
+        else:
+            step, m = step_coefficients(hs, h0, False), phases.sizes[REST]
+            parts = [np.float64(step.h)] + [c[REST, :m] for c in (step.E, step.C0, step.C1, step.CC)] + \
+                [phases.outputs[REST, r, :m] for r in (OUT_MO, OUT_ROOF, OUT_SHEAR)] + \
+                [phases.mo_rate_row[REST, :m]]
+            keys[h0] = b"".join(np.ascontiguousarray(a).tobytes() for a in parts)
+    return keys[h0]
+
+
+_REST_KEYS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # HybridSystem → {h0: rest_key}
 
 
 class SharedRest:

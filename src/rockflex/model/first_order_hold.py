@@ -30,7 +30,10 @@ TINY = 1e-250
 physical quantity, far above the subnormal range that would slow the arithmetic)."""
 
 PHI_SERIES_RADIUS = 1.0
-"""Below this |z|, φ₁ and φ₂ are summed as power series (20 terms: exact to rounding)."""
+"""Below this |z|, φ₁ and φ₂ are summed as power series (:data:`PHI_SERIES_TERMS` terms:
+exact to rounding)."""
+PHI_SERIES_TERMS = 20
+_SERIES_DIVISORS = np.array([[[m + 1.0], [(m + 1.0) * (m + 2.0)]] for m in range(PHI_SERIES_TERMS)])
 
 
 def phi12(z):
@@ -40,14 +43,13 @@ def phi12(z):
     p2 = np.empty_like(z)
     small = np.abs(z) < PHI_SERIES_RADIUS
     zs = z[small]
-    term = np.ones_like(zs)
-    a1 = np.zeros_like(zs)
-    a2 = np.zeros_like(zs)
-    for m in range(20):
-        a1 += term / (m + 1.0)
-        a2 += term / ((m + 1.0) * (m + 2.0))
-        term = term * zs / (m + 1.0)
-    p1[small], p2[small] = a1, a2
+    terms = np.empty((PHI_SERIES_TERMS, zs.size), complex)     # zᵐ/m!, each from the one before
+    terms[0] = 1.0
+    for m in range(PHI_SERIES_TERMS - 1):
+        np.multiply(terms[m], zs, out=terms[m + 1])
+        terms[m + 1] /= m + 1.0
+    # φ₁ = Σ zᵐ/(m+1)!, φ₂ = Σ zᵐ/(m+2)!: the terms over (m+1) and (m+1)(m+2), summed in order of m
+    p1[small], p2[small] = np.add.reduce(terms[:, None, :] / _SERIES_DIVISORS, axis=0)
     zl = z[~small]
     ez = np.exp(zl)
     p1[~small] = (ez - 1.0) / zl
@@ -70,7 +72,7 @@ def propagation_coefficients(lam, beta, gam, times, h):
     A1 = beta * t * t * p2 / h
     A0 = beta * t * p1 - A1
     AC = gam * t * p1
-    return tuple(flush_tiny(c) for c in (E, A0, A1, AC))
+    return tuple(flush_tiny(np.stack((E, A0, A1, AC))))         # one pass over the four
 
 
 def flush_tiny(c):

@@ -232,7 +232,6 @@ class HybridSystem:
             lam = np.zeros((2, n), complex)
             Vb = np.zeros((2, n, n), complex)              # balanced eigenvectors
             T = np.ones((2, n))
-            cond = np.ones(2)
             # rest: θ and θ̇ have zero eigenvalues with unit eigenvectors
             Vb[REST, 0, 0] = Vb[REST, k + 1, k + 1] = 1.0
             md = self.system.building.modes
@@ -248,13 +247,11 @@ class HybridSystem:
             Ab, t_scale = balance_scaling(self.A[ROCK])
             lr, Vr = np.linalg.eig(Ab)
             lam[ROCK], Vb[ROCK], T[ROCK] = lr, Vr, t_scale
-            V = np.empty_like(Vb)
-            W = np.empty_like(Vb)
-            for p in (REST, ROCK):
-                Vb[p] /= np.linalg.norm(Vb[p], axis=0)
-                cond[p] = np.linalg.cond(Vb[p])
-                V[p] = T[p][:, None] * Vb[p]
-                W[p] = np.linalg.inv(Vb[p]) / T[p][None, :]
+            # both phases in each call (LAPACK on each matrix of the stack: the same numbers)
+            Vb /= np.linalg.norm(Vb, axis=1)[:, None, :]
+            cond = np.linalg.cond(Vb)
+            V = T[:, :, None] * Vb
+            W = np.linalg.inv(Vb) / T[:, None, :]
             self._eigen = (lam, V, W, cond)
         return self._eigen
 
