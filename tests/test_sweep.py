@@ -341,6 +341,36 @@ def test_a_chunk_runs_its_systems_on_records_laid_out_once():
         run_records(hs, batch, [1.0, 1.0, 1.0])
 
 
+def test_systems_set_up_together_get_the_steps_of_one_at_a_time():
+    """A chunk sets up its systems together (simulate.set_up_steps): their eigen-
+    decompositions as stacks (model.hybrid.decompose) and their step coefficients in one
+    pass (engine.coefficients.nominal_steps). Every array must be that of the system set
+    up alone, bit for bit, with and without the energy forms, over systems of different
+    sizes (2DOFs of two widths, a 3-mode and a full podium)."""
+    from rockflex.engine.coefficients import nominal_step, nominal_steps
+    from rockflex.io.systems import load_system
+    from rockflex.model.hybrid import HybridSystem, decompose
+
+    def systems():
+        from rockflex.io.systems import preset, system_from_dict
+        wide = system_from_dict({**preset("section3-foundation"),
+                                 "base": {"kind": "foundation", "aspect_ratio": 3.0, "mass": 1e5}})
+        return [HybridSystem(load_system("section3-foundation"), 1), HybridSystem(load_system("section3-podium"), 3),
+                HybridSystem(wide, 1), HybridSystem(load_system("section3-podium"), None)]
+    hss, alone = systems(), systems()
+    decompose(hss + hss[:1])
+    for together, one in zip(hss, alone):
+        for a, b in zip(together.eigen(), one.eigen()):
+            assert np.array_equal(a, b) and a.shape == b.shape
+    for energy in (False, True):
+        together = nominal_steps([hs.kernel_arrays() for hs in hss], 0.01, energy, [hs.damping_diag for hs in hss])
+        for hs, step in zip(hss, together):
+            alone = nominal_step(hs.kernel_arrays(), 0.01, energy, hs.damping_diag)
+            for name, a, b in zip(step._fields, step, alone):
+                assert np.array_equal(a, b), name
+                assert np.shape(a) == np.shape(b), name
+
+
 @pytest.mark.parametrize("base, model", [("section3-foundation", "surrogate"), ("section3-podium", "full")])
 def test_systems_that_share_their_rest_phase_run_it_once_bit_for_bit(base, model, monkeypatch):
     """Systems that differ only in their base (aspect ratio, base mass) share the rest

@@ -19,7 +19,7 @@ import numpy as np
 from .constants import G
 from .display import html_table
 from .engine import kernel
-from .engine.coefficients import nominal_step
+from .engine.coefficients import nominal_steps
 from .engine.events import EVENT_NAMES, OK, Status
 from .engine.records import (
     COUNT_IMPACTS,
@@ -46,7 +46,7 @@ from .model import contact as contact_model
 from .model import overturning as overturning_rule
 from .model.gravity import with_gravity
 from .model.ground_motion import Record
-from .model.hybrid import OUT_MO, OUT_ROOF, OUT_SHEAR, REST, ROCK, HybridSystem
+from .model.hybrid import OUT_MO, OUT_ROOF, OUT_SHEAR, REST, ROCK, HybridSystem, decompose
 from .model.residual import ModeAccelerationSystem
 from .model.rocking import RockingSystem
 
@@ -63,12 +63,26 @@ def step_coefficients(hs: HybridSystem, h: float, energy: bool = True) -> Step:
     """The :class:`~rockflex.engine.records.Step` of ``hs`` for steps of length h [s], with
     the energy quadrature nodes if ``energy`` (cached per system and h; coefficients with
     the nodes serve a run without energy too)."""
-    steps = _STEPS.setdefault(hs, {})
-    if (h, True) in steps:
-        return steps[(h, True)]
-    if (h, energy) not in steps:
-        steps[(h, energy)] = nominal_step(hs.kernel_arrays(), h, energy, hs.damping_diag)
-    return steps[(h, energy)]
+    set_up_steps([hs], h, energy)
+    steps = _STEPS[hs]
+    return steps[(h, True)] if (h, True) in steps else steps[(h, energy)]
+
+
+def set_up_steps(systems, h: float, energy: bool = True):
+    """:func:`step_coefficients` of many systems at once, cached for each as it caches
+    them: their eigen-decompositions (:func:`~rockflex.model.hybrid.decompose`) and steps
+    (:func:`~rockflex.engine.coefficients.nominal_steps`) together, the numbers of one at a
+    time in a fraction of the numpy calls (a sweep's chunk sets up its systems together)."""
+    todo = []
+    for hs in systems:
+        steps = _STEPS.setdefault(hs, {})
+        if (h, True) not in steps and (h, energy) not in steps and hs not in todo:
+            todo.append(hs)
+    if todo:
+        decompose(todo)
+        made = nominal_steps([hs.kernel_arrays() for hs in todo], h, energy, [hs.damping_diag for hs in todo])
+        for hs, step in zip(todo, made):
+            _STEPS[hs][(h, energy)] = step
 
 
 SLENDER_LIMIT = 0.3

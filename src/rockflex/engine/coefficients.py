@@ -23,7 +23,7 @@ from ..model.first_order_hold import propagation_coefficients
 from ..model.hybrid import OUT_POWER, OUT_THETA_DOT, ROCK, Phases
 from .records import Step
 
-__all__ = ["FORM_PANEL_ANGLE", "FORM_NODES", "FORM_DROP", "nominal_step", "work_forms"]
+__all__ = ["FORM_PANEL_ANGLE", "FORM_NODES", "FORM_DROP", "nominal_step", "nominal_steps", "work_forms"]
 
 FORM_NODES = 8
 """Gauss–Legendre nodes per panel of the work forms' integration (once per system)."""
@@ -41,20 +41,37 @@ def nominal_step(phases: Phases, h: float, energy: bool = True, damping=None) ->
     phase: ``E, C0, C1, CC`` (2, m), and with ``energy`` the work forms of
     :func:`work_forms` (``damping``: the diagonal of the rocking-phase C, (k+1,)); without
     it they are empty (a run that does not balance energy never reads them)."""
-    lam, beta = phases.lam, phases.beta
-    gam = np.zeros_like(beta)
-    gam[ROCK] = phases.gam_rock
-    # both phases in one call: the same numbers entry by entry, half the numpy calls (a
-    # sweep builds thousands of systems)
-    E, C0, C1, CC = (c[0].reshape(lam.shape)
-                     for c in propagation_coefficients(lam.ravel(), beta.ravel(), gam.ravel(), [h], h))
-    if energy:
-        hold, form, coupled = work_forms(phases, h, damping)
-    else:
-        hold, form, coupled = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros(2, np.int64)
-    accel, accel_ground, accel_pivot = theta_acceleration(phases, gam)
-    lam_max = np.array([np.abs(phases.lam[p, :phases.sizes[p]]).max(initial=0.0) for p in range(2)])
-    return Step(float(h), E, C0, C1, CC, accel, accel_ground, accel_pivot, hold, form, coupled, lam_max)
+    return nominal_steps([phases], h, energy, [damping])[0]
+
+
+def nominal_steps(systems, h: float, energy: bool = True, dampings=None) -> list[Step]:
+    """:func:`nominal_step` of many systems' :class:`Phases` (``dampings``: theirs, or
+    None) at once: the coefficients of every phase of every system in one call, the same
+    numbers entry by entry as one at a time, a fraction of the numpy calls (a sweep's chunk
+    sets up its systems together)."""
+    dampings = [None] * len(systems) if dampings is None else dampings
+    gams = []
+    for phases in systems:
+        gam = np.zeros_like(phases.beta)
+        gam[ROCK] = phases.gam_rock
+        gams.append(gam)
+    coefficients = propagation_coefficients(np.concatenate([p.lam.ravel() for p in systems]),
+                                            np.concatenate([p.beta.ravel() for p in systems]),
+                                            np.concatenate([g.ravel() for g in gams]), [h], h)
+    steps, start = [], 0
+    for phases, gam, damping in zip(systems, gams, dampings):
+        lam, stop = phases.lam, start + phases.lam.size
+        E, C0, C1, CC = (c[0, start:stop].reshape(lam.shape) for c in coefficients)
+        start = stop
+        if energy:
+            hold, form, coupled = work_forms(phases, h, damping)
+        else:
+            hold, form, coupled = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros(2, np.int64)
+        accel, accel_ground, accel_pivot = theta_acceleration(phases, gam)
+        lam_max = np.array([np.abs(lam[p, :phases.sizes[p]]).max(initial=0.0) for p in range(2)])
+        steps.append(Step(float(h), E, C0, C1, CC, accel, accel_ground, accel_pivot, hold, form, coupled,
+                          lam_max))
+    return steps
 
 
 def theta_acceleration(phases: Phases, gam):

@@ -225,34 +225,11 @@ class HybridSystem:
         one that bounds the round-off of the x ↔ y conversions at events. The rest phase
         (θ block zero, one 2×2 block per mode, ``T = diag(1, 1/ω_n, 1, 1)``) is
         decomposed analytically; the rocking phase by LAPACK after balancing
-        (:func:`~rockflex.model.linalg.balance_scaling`: LAPACK's, without permutations).
+        (:func:`~rockflex.model.linalg.balance_scaling`: LAPACK's, without permutations);
+        computed once (:func:`decompose`, which also takes many systems at once).
         """
         if self._eigen is None:
-            n, k = self.state_size, self.modes
-            lam = np.zeros((2, n), complex)
-            Vb = np.zeros((2, n, n), complex)              # balanced eigenvectors
-            T = np.ones((2, n))
-            # rest: θ and θ̇ have zero eigenvalues with unit eigenvectors
-            Vb[REST, 0, 0] = Vb[REST, k + 1, k + 1] = 1.0
-            md = self.system.building.modes
-            z = self.system.building.damping
-            for i in range(1, k + 1):
-                w = md.frequencies[i - 1]
-                root = np.sqrt(complex(z * z - 1.0))
-                l1, l2 = w * (-z + root), w * (-z - root)
-                lam[REST, i], lam[REST, k + 1 + i] = l1, l2
-                T[REST, i] = 1.0 / w                        # x̃ = (ω D, Ḋ)
-                Vb[REST, i, i], Vb[REST, k + 1 + i, i] = w, l1
-                Vb[REST, i, k + 1 + i], Vb[REST, k + 1 + i, k + 1 + i] = w, l2
-            Ab, t_scale = balance_scaling(self.A[ROCK])
-            lr, Vr = np.linalg.eig(Ab)
-            lam[ROCK], Vb[ROCK], T[ROCK] = lr, Vr, t_scale
-            # both phases in each call (LAPACK on each matrix of the stack: the same numbers)
-            Vb /= np.linalg.norm(Vb, axis=1)[:, None, :]
-            cond = np.linalg.cond(Vb)
-            V = T[:, :, None] * Vb
-            W = np.linalg.inv(Vb) / T[:, None, :]
-            self._eigen = (lam, V, W, cond)
+            decompose([self])
         return self._eigen
 
     @cached_property
@@ -331,6 +308,46 @@ class HybridSystem:
         """Strain + gravity: ``½ zᵀKz + M_r |θ|`` (K holds ``−K_θ``) [J]."""
         zz = x[: self.modes + 1]
         return 0.5 * float(zz @ self.K @ zz) + self.resisting_moment * abs(float(zz[0]))
+
+
+def decompose(systems):
+    """:meth:`HybridSystem.eigen` of every system not decomposed yet, those of one state
+    size together: each phase of each system balanced and decomposed by LAPACK as one
+    matrix of a stack (``numpy.linalg`` runs it on each matrix in turn: the numbers of one
+    system alone, in a fraction of the calls; a sweep's chunk sets up its systems
+    together)."""
+    sizes: dict = {}                                # state size → the systems of that size
+    for hs in systems:
+        if hs._eigen is None and all(hs is not other for other in sizes.get(hs.state_size, ())):
+            sizes.setdefault(hs.state_size, []).append(hs)
+    for n, group in sizes.items():
+        S = len(group)
+        lam = np.zeros((S, 2, n), complex)
+        Vb = np.zeros((S, 2, n, n), complex)       # balanced eigenvectors
+        T = np.ones((S, 2, n))
+        rocking = np.empty((S, n, n))
+        for s, hs in enumerate(group):
+            k = hs.modes
+            # rest: θ and θ̇ have zero eigenvalues with unit eigenvectors
+            Vb[s, REST, 0, 0] = Vb[s, REST, k + 1, k + 1] = 1.0
+            md = hs.system.building.modes
+            z = hs.system.building.damping
+            for i in range(1, k + 1):
+                w = md.frequencies[i - 1]
+                root = np.sqrt(complex(z * z - 1.0))
+                l1, l2 = w * (-z + root), w * (-z - root)
+                lam[s, REST, i], lam[s, REST, k + 1 + i] = l1, l2
+                T[s, REST, i] = 1.0 / w                     # x̃ = (ω D, Ḋ)
+                Vb[s, REST, i, i], Vb[s, REST, k + 1 + i, i] = w, l1
+                Vb[s, REST, i, k + 1 + i], Vb[s, REST, k + 1 + i, k + 1 + i] = w, l2
+            rocking[s], T[s, ROCK] = balance_scaling(hs.A[ROCK])
+        lam[:, ROCK], Vb[:, ROCK] = np.linalg.eig(rocking)
+        Vb /= np.linalg.norm(Vb, axis=2)[:, :, None, :]
+        cond = np.linalg.cond(Vb)
+        V = T[:, :, :, None] * Vb
+        W = np.linalg.inv(Vb) / T[:, :, None, :]
+        for s, hs in enumerate(group):
+            hs._eigen = (lam[s], V[s], W[s], cond[s])
 
 
 def conjugate_representatives(lam, V, W, frozen=((), ())):

@@ -19,21 +19,26 @@ SA_DAMPING = 0.05
 
 
 @njit(cache=True)
-def _peak_displacement(acc, which, Phi, G0, G1):
-    d = 0.0
-    v = 0.0
-    peak = 0.0
+def _peak_displacements(acc, which, steps, peaks):
+    """``peaks`` (P,) ← max_k |u(t_k)| of P oscillators under one record, all advanced
+    sample by sample (their steps are independent: the processor overlaps them);
+    ``steps`` (H, 8, P): for each of the H step lengths the rows Φ₀₀, Φ₀₁, Γ0₀, Γ1₀,
+    Φ₁₀, Φ₁₁, Γ0₁, Γ1₁ over the oscillators; ``which`` (samples − 1,) each sample's."""
+    P = steps.shape[2]
+    d = np.zeros(P)
+    v = np.zeros(P)
+    peaks[:] = 0.0
     for k in range(acc.size - 1):
-        i = which[k]
+        c = steps[which[k]]
         a0 = acc[k]
         a1 = acc[k + 1]
-        dn = Phi[i, 0, 0] * d + Phi[i, 0, 1] * v + G0[i, 0] * a0 + G1[i, 0] * a1
-        vn = Phi[i, 1, 0] * d + Phi[i, 1, 1] * v + G0[i, 1] * a0 + G1[i, 1] * a1
-        d = dn
-        v = vn
-        if abs(d) > peak:
-            peak = abs(d)
-    return peak
+        for p in range(P):
+            dn = c[0, p] * d[p] + c[1, p] * v[p] + c[2, p] * a0 + c[3, p] * a1
+            vn = c[4, p] * d[p] + c[5, p] * v[p] + c[6, p] * a0 + c[7, p] * a1
+            d[p] = dn
+            v[p] = vn
+            if abs(dn) > peaks[p]:
+                peaks[p] = abs(dn)
 
 
 def pseudo_acceleration(record: Record, periods, damping: float = SA_DAMPING) -> np.ndarray:
@@ -68,13 +73,12 @@ def pseudo_acceleration(record: Record, periods, damping: float = SA_DAMPING) ->
     else:
         hs, which = np.unique(steps, return_inverse=True)
         which = which.astype(np.int64)
-    out = np.empty(T.size)
-    for j, period in enumerate(T.ravel()):
-        w = 2.0 * math.pi / period
-        Phi = np.empty((hs.size, 2, 2))
-        G0 = np.empty((hs.size, 2))
-        G1 = np.empty((hs.size, 2))
+    w = 2.0 * math.pi / T.ravel()
+    steps = np.empty((hs.size, 8, w.size))
+    for j in range(w.size):
         for i, h in enumerate(hs):
-            Phi[i], G0[i], G1[i] = sdof_step(w, damping, float(h))
-        out[j] = w * w * _peak_displacement(acc, which, Phi, G0, G1)
-    return out.reshape(T.shape)
+            Phi, G0, G1 = sdof_step(float(w[j]), damping, float(h))
+            steps[i, :, j] = (Phi[0, 0], Phi[0, 1], G0[0], G1[0], Phi[1, 0], Phi[1, 1], G0[1], G1[1])
+    peaks = np.empty(w.size)
+    _peak_displacements(acc, which, steps, peaks)           # every period in one pass
+    return (w * w * peaks).reshape(T.shape)

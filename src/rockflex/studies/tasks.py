@@ -18,6 +18,7 @@ from ..simulate import (
     rest_key,
     run_hybrid,
     run_records,
+    set_up_steps,
 )
 from .collapse import collapse_scale
 from .plan import Plan
@@ -97,13 +98,18 @@ def _response_batches(plan: Plan, records, runs, load, out: dict):
     system that runs the same ones, and the motion from rest once for every two or more of
     those systems that share their rest phase."""
     batches: dict = {}                              # loads → RecordBatch
-    work = []
+    chosen, steps = [], {}                          # the batch of each run; h0 → the systems with it
     for j, stop_j, hs in runs:
         loads = tuple(_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j))
         if loads not in batches:
             batches[loads] = RecordBatch([records[ri] for ri, _ in loads], [f for _, f in loads])
-        batch = batches[loads]
-        work.append((j, stop_j, hs, batch, tuple(rest_key(hs, g[0]) for g in batch.groups)))
+        chosen.append(batches[loads])
+        for g in batches[loads].groups:
+            steps.setdefault(g[0], []).append(hs)
+    for h0, systems in steps.items():               # the chunk's systems set up together
+        set_up_steps(systems, h0, False)
+    work = [(j, stop_j, hs, batch, tuple(rest_key(hs, g[0]) for g in batch.groups))
+            for (j, stop_j, hs), batch in zip(runs, chosen)]
     sharing: dict = {}                              # (batch, keys) → the systems with them, in order
     for item in work:
         sharing.setdefault((id(item[3]), item[4]), []).append(item)
