@@ -355,15 +355,17 @@ def test_systems_set_up_together_get_the_steps_of_one_at_a_time():
         from rockflex.io.systems import preset, system_from_dict
         wide = system_from_dict({**preset("section3-foundation"),
                                  "base": {"kind": "foundation", "aspect_ratio": 3.0, "mass": 1e5}})
-        return [HybridSystem(load_system("section3-foundation"), 1), HybridSystem(load_system("section3-podium"), 3),
-                HybridSystem(wide, 1), HybridSystem(load_system("section3-podium"), None)]
+        foundation, podium = load_system("section3-foundation"), load_system("section3-podium")
+        return [HybridSystem(foundation, 1), HybridSystem(podium, 3), HybridSystem(wide, 1),
+                HybridSystem(podium, None)]
     hss, alone = systems(), systems()
     decompose(hss + hss[:1])
     for together, one in zip(hss, alone):
         for a, b in zip(together.eigen(), one.eigen()):
             assert np.array_equal(a, b) and a.shape == b.shape
     for energy in (False, True):
-        together = nominal_steps([hs.kernel_arrays() for hs in hss], 0.01, energy, [hs.damping_diag for hs in hss])
+        together = nominal_steps([hs.kernel_arrays() for hs in hss], 0.01, energy,
+                                 [hs.damping_diag for hs in hss])
         for hs, step in zip(hss, together):
             alone = nominal_step(hs.kernel_arrays(), 0.01, energy, hs.damping_diag)
             for name, a, b in zip(step._fields, step, alone):
@@ -419,3 +421,43 @@ def test_systems_that_share_their_rest_phase_run_it_once_bit_for_bit(base, model
             assert list(limits) == [199 if name == "uneven" else n for name, n in zip(names, steps)]
     ups = np.concatenate([c["uplifts"] for c in alone])
     assert ups.any() and not ups.all()               # ... and left by some systems, not by others
+
+
+def test_a_chunk_takes_the_rest_phase_the_chunk_before_it_ended_on(monkeypatch):
+    """Chunks that cut through the systems of one building: the next chunk in a thread
+    starts from the records laid out and the motion from rest that the last one ended on
+    (studies.tasks._CARRIED), so the rest phase is taken once per building; results bit for
+    bit those of run_hybrid per analysis, whatever the order the chunks run in."""
+    import importlib
+
+    from rockflex.studies import tasks
+    from rockflex.studies.plan import make_plan
+    recs = [rf.sine_pulse(0.5, 2.0, dt=0.01, duration=4.0), rf.ricker(0.8, 3.0, dt=0.01, duration=5.0),
+            rf.sine_pulse(1.2, 0.3, dt=0.01, duration=3.0)]
+    sweep = {"period": [0.4, 1.0], "aspect_ratio": [2.0, 4.0, 7.0, 11.0]}
+    spec = sw.spec_from_dict({"system": "section3-foundation", "sweep": sweep, "records": recs,
+                              "chunk_size": 9})      # three systems a chunk: chunks 1 and 2 cut the buildings
+    plan = make_plan(spec, "response")
+    records = tuple(spec.records)
+    simulate = importlib.import_module("rockflex.simulate")
+    made = []
+    real = simulate.SharedRest.__init__
+
+    def counting(self, hs, batch, reuse=None):
+        real(self, hs, batch, reuse)
+        made.append(self)
+    monkeypatch.setattr(simulate.SharedRest, "__init__", counting)
+    tasks._CARRIED.__dict__.clear()
+    in_order = [tasks.compute_chunk(plan, records, c) for c in range(plan.n_chunks)]
+    assert plan.n_chunks == 3 and len(made) == 2     # once per building
+    tasks._CARRIED.__dict__.clear()
+    backwards = [tasks.compute_chunk(plan, records, c) for c in reversed(range(plan.n_chunks))][::-1]
+    alone = [tasks.compute_chunk(plan, records, c, batched=False) for c in range(plan.n_chunks)]
+    for a, b, c in zip(in_order, backwards, alone):
+        for name in a:
+            assert np.array_equal(a[name], c[name], equal_nan=True), name
+            assert np.array_equal(b[name], c[name], equal_nan=True), name
+    other = [rf.sine_pulse(0.5, 2.0, dt=0.01, duration=4.0) for _ in recs]   # equal records, other objects
+    fresh = tasks.compute_chunk(plan, tuple(other), 0)
+    assert fresh["theta_max"].shape == in_order[0]["theta_max"].shape
+    assert not np.array_equal(fresh["theta_max"], in_order[0]["theta_max"])  # not the carried records

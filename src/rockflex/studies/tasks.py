@@ -2,6 +2,7 @@
 records and the chunk number — so that any executor, in any order, gives the same numbers."""
 from __future__ import annotations
 
+import threading
 import warnings
 from dataclasses import dataclass
 
@@ -96,13 +97,17 @@ def _response_batches(plan: Plan, records, runs, load, out: dict):
     """The analyses of a response plan's runs of units, one batch per system
     (:func:`~rockflex.simulate.run_records`): the records laid end to end once for every
     system that runs the same ones, and the motion from rest once for every two or more of
-    those systems that share their rest phase."""
+    those systems that share their rest phase — or for the first of them, if the chunk
+    run before it in this thread ended on the same (:data:`_CARRIED`)."""
+    carried = _CARRIED.__dict__                     # this thread's
     batches: dict = {}                              # loads → RecordBatch
     chosen, steps = [], {}                          # the batch of each run; h0 → the systems with it
     for j, stop_j, hs in runs:
-        loads = tuple(_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j))
+        pairs = [_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j)]
+        loads = tuple((id(records[ri]), f) for ri, f in pairs)
         if loads not in batches:
-            batches[loads] = RecordBatch([records[ri] for ri, _ in loads], [f for _, f in loads])
+            batches[loads] = carried["batch"] if carried.get("loads") == loads else \
+                RecordBatch([records[ri] for ri, _ in pairs], [f for _, f in pairs])
         chosen.append(batches[loads])
         for g in batches[loads].groups:
             steps.setdefault(g[0], []).append(hs)
@@ -113,15 +118,29 @@ def _response_batches(plan: Plan, records, runs, load, out: dict):
     sharing: dict = {}                              # (batch, keys) → the systems with them, in order
     for item in work:
         sharing.setdefault((id(item[3]), item[4]), []).append(item)
-    shared = None                                   # the SharedRest of the systems being run
+    shared = carried.get("shared")                  # the SharedRest of the systems being run
     for (_, keys), items in sharing.items():
-        share = len(items) > 1 and any(k is not None for k in keys)
-        if share:
-            shared = SharedRest(items[0][2], items[0][3], reuse=shared)
+        batch = items[0][3]
+        reused = shared is not None and shared.batch is batch and shared.keys == list(keys)
+        share = reused or (len(items) > 1 and any(k is not None for k in keys))
+        if share and not reused:
+            shared = SharedRest(items[0][2], batch, reuse=shared)
         for j, stop_j, hs, batch, _ in items:
             peaks = run_records(hs, batch, overturning=plan.overturning, shared=shared if share else None)
             for name in RESPONSE_FIELDS:
                 out[name][j:stop_j] = peaks[name]
+    last = work[-1][3] if work else None
+    carried.clear()
+    carried.update(loads=next((k for k, b in batches.items() if b is last), None), batch=last,
+                    shared=shared if shared is not None and shared.batch is last else None)
+
+
+_CARRIED = threading.local()
+"""The records laid out by the last chunk run in this thread (``loads``: record ids and
+factors, ``batch``: its RecordBatch, which holds the records, so that the ids stay theirs)
+and its last SharedRest: a sweep's next chunk mostly starts on the same records and the
+same building. The same numbers as computed again (they are the same computation); one
+per thread, as a worker's threads run chunks side by side."""
 
 
 def _hybrid(plan: Plan, sys_shape, si: int) -> HybridSystem:
