@@ -382,7 +382,6 @@ def test_systems_that_share_their_rest_phase_run_it_once_bit_for_bit(base, model
     (the slender bases uplift first) and never; one has uneven steps (the shared motion
     ends at the first step that is not nominal) and one starts above the threshold of the
     slenderest base (it uplifts at its first sample)."""
-    import importlib
 
     from rockflex.studies.plan import make_plan
     from rockflex.studies.tasks import compute_chunk
@@ -400,14 +399,7 @@ def test_systems_that_share_their_rest_phase_run_it_once_bit_for_bit(base, model
                               "model": {"kind": model}, "chunk_size": 40})
     plan = make_plan(spec, "response")
     records = tuple(spec.records)
-    simulate = importlib.import_module("rockflex.simulate")      # the module, not rf.simulate
-    made = []
-    real = simulate.SharedRest.__init__
-
-    def counting(self, hs, batch, reuse=None):
-        real(self, hs, batch, reuse)
-        made.append(self)
-    monkeypatch.setattr(simulate.SharedRest, "__init__", counting)
+    made = _count_shared_rests(monkeypatch)
     batched = [compute_chunk(plan, records, c) for c in range(plan.n_chunks)]
     alone = [compute_chunk(plan, records, c, batched=False) for c in range(plan.n_chunks)]
     for a, b in zip(batched, alone):
@@ -428,7 +420,6 @@ def test_a_chunk_takes_the_rest_phase_the_chunk_before_it_ended_on(monkeypatch):
     starts from the records laid out and the motion from rest that the last one ended on
     (studies.tasks._CARRIED), so the rest phase is taken once per building; results bit for
     bit those of run_hybrid per analysis, whatever the order the chunks run in."""
-    import importlib
 
     from rockflex.studies import tasks
     from rockflex.studies.plan import make_plan
@@ -439,14 +430,7 @@ def test_a_chunk_takes_the_rest_phase_the_chunk_before_it_ended_on(monkeypatch):
                               "chunk_size": 9})      # three systems a chunk: chunks 1 and 2 cut the buildings
     plan = make_plan(spec, "response")
     records = tuple(spec.records)
-    simulate = importlib.import_module("rockflex.simulate")
-    made = []
-    real = simulate.SharedRest.__init__
-
-    def counting(self, hs, batch, reuse=None):
-        real(self, hs, batch, reuse)
-        made.append(self)
-    monkeypatch.setattr(simulate.SharedRest, "__init__", counting)
+    made = _count_shared_rests(monkeypatch)
     tasks._CARRIED.__dict__.clear()
     in_order = [tasks.compute_chunk(plan, records, c) for c in range(plan.n_chunks)]
     assert plan.n_chunks == 3 and len(made) == 2     # once per building
@@ -461,3 +445,17 @@ def test_a_chunk_takes_the_rest_phase_the_chunk_before_it_ended_on(monkeypatch):
     fresh = tasks.compute_chunk(plan, tuple(other), 0)
     assert fresh["theta_max"].shape == in_order[0]["theta_max"].shape
     assert not np.array_equal(fresh["theta_max"], in_order[0]["theta_max"])  # not the carried records
+
+
+def _count_shared_rests(monkeypatch) -> list:
+    """The SharedRest objects made from now on (simulate.SharedRest spied on), in a list."""
+    import importlib
+    simulate = importlib.import_module("rockflex.simulate")      # the module, not rf.simulate
+    made = []
+    real = simulate.SharedRest.__init__
+
+    def counting(self, hs, batch, reuse=None):
+        real(self, hs, batch, reuse)
+        made.append(self)
+    monkeypatch.setattr(simulate.SharedRest, "__init__", counting)
+    return made
