@@ -294,8 +294,8 @@ def fast_rest_outputs(nv, rows, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u
     :func:`~rockflex.engine.propagation.fast_step_outputs` takes them): (suspect: an uplift guard
     may have fired in it, armed, M_o and Ṁ_o, roof displacement, base shear at the end).
     Disarmed uplift guards re-arm once both are below zero at a step's end."""
-    mo1, dmo1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
-                                              rows[OUT_MO], nv.mo_rate, rows[OUT_ROOF], rows[OUT_SHEAR])
+    mo1, dmo1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew, rows[OUT_MO],
+                                              nv.mo_rate, rows[OUT_ROOF], rows[OUT_SHEAR], False)
     mo1 += c.mo_ground * u1
     dmo1 += nv.mo_rate_beta * u1 + c.mo_ground * slope
     m_r = c.m_r
@@ -315,7 +315,7 @@ def fast_rock_outputs(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
     overturning guard may have fired in it, θ, θ̇, roof displacement, base shear at the end)."""
     th1, thd1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
                                               rows[OUT_THETA], rows[OUT_THETA_DOT], rows[OUT_ROOF],
-                                              rows[OUT_SHEAR])
+                                              rows[OUT_SHEAR], True)
     bound = c.theta_bound
     suspect = (-sgn * th1 > 0.0 or sgn * th1 - bound > 0.0
                or hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)

@@ -182,10 +182,12 @@ def to_modal(W, x, y):
 
 
 @njit(cache=True)
-def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
+def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd, pivoted):
     """One nominal step (out ← E y + C0 u_0 + C1 u_1 + s CC) and four outputs Re(r·out),
     in one pass; ``y`` and ``out`` are the coordinates read as floats, (2m,)
-    ``[Re y_1, Im y_1, …]``.
+    ``[Re y_1, Im y_1, …]``. ``pivoted`` (a constant where it is inlined): False at rest,
+    whose s and CC are zero — the term is left out, two loads and two products a coordinate
+    (adding its zero changes no number but the sign of a zero sum).
 
     Written in real arithmetic: a complex coefficient times a real input is two products,
     where complex arithmetic would multiply by its zero imaginary part too (the same sums in
@@ -198,10 +200,14 @@ def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd):
     c = 0.0
     d = 0.0
     for i in range(E.size):
-        e, p, q, r = E[i], C0[i], C1[i], CC[i]
+        e, p, q = E[i], C0[i], C1[i]
         zr, zi = y[2 * i], y[2 * i + 1]
-        vr = e.real * zr - e.imag * zi + p.real * u0 + q.real * u1 + sgn * r.real
-        vi = e.real * zi + e.imag * zr + p.imag * u0 + q.imag * u1 + sgn * r.imag
+        vr = e.real * zr - e.imag * zi + p.real * u0 + q.real * u1
+        vi = e.real * zi + e.imag * zr + p.imag * u0 + q.imag * u1
+        if pivoted:
+            r = CC[i]
+            vr += sgn * r.real
+            vi += sgn * r.imag
         out[2 * i] = vr
         out[2 * i + 1] = vi
         a += ra[i].real * vr - ra[i].imag * vi

@@ -53,8 +53,9 @@ def rest_prefix(time, accel, starts, E, C0, C1, CC, row_mo, rate_mo, row_roof, r
             k = a + j
             if not is_nominal(time[k + 1] - time[k], h0, time[k + 1]):
                 break
-            o_mo, o_rate, o_roof, o_shear = fast_step_outputs(E, C0, C1, CC, 0.0, y, accel[k], accel[k + 1],
-                                                              ynew, row_mo, rate_mo, row_roof, row_shear)
+            u0, u1 = accel[k], accel[k + 1]
+            o_mo, o_rate, o_roof, o_shear = fast_step_outputs(E, C0, C1, CC, 0.0, y, u0, u1, ynew, row_mo,
+                                                              rate_mo, row_roof, row_shear, False)
             y, ynew = ynew, y
             if j & (FLUSH_INTERVAL - 1) == FLUSH_INTERVAL - 1:    # as record_sample flushes y
                 flush_tiny_pairs(y)
