@@ -67,7 +67,10 @@ def test_nominal_step_work_forms_equal_an_independent_integration(name, p):
         s = 1.0 if p == ROCK else 0.0
         z = y0.view(np.float64)[:2 * ph.sizes[p]]
         w_in, w_d, w_abs = form_work(step.hold[p], step.damping[p], step.coupled[p], z, np.zeros(z.size),
-                                     u0, u1, s)
+                                     u0, u1, s, p == ROCK)
+        if p == REST:                               # the rest phase's s terms, left out, are zero
+            assert (w_in, w_d, w_abs) == form_work(step.hold[p], step.damping[p], step.coupled[p], z,
+                                                   np.zeros(z.size), u0, u1, s, True)
         ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, h)
         assert w_in == pytest.approx(ref_in, rel=1e-9, abs=1e-12 * abs(ref_d))
         assert w_d == pytest.approx(ref_d, rel=1e-9)

@@ -70,7 +70,7 @@ def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, lam_
 
 
 @njit(cache=True, forceinline=True)
-def form_work(hold, Q, coupled, z, v, u0, u1, sgn):
+def form_work(hold, Q, coupled, z, v, u0, u1, sgn, pivoted):
     """∫ input power, ∫ damping power and |∫ input power| over one nominal step, in closed
     form: the Step's forms of ``[z, u_0, u_1, s]``, ``z = [Re y_1, Im y_1, …]`` the phase's
     live coordinates at the step's start (the complex y read as floats;
@@ -79,18 +79,22 @@ def form_work(hold, Q, coupled, z, v, u0, u1, sgn):
     The damping work is ``zᵀQ_zz z + 2 zᵀQ_zu u + uᵀQ_uu u``. An uncoupled phase (rest: its
     modes' velocities are independent) reads Q_zz in its 2×2 diagonal blocks, O(m); a coupled one
     forms ``v = Q_zz z + 2 Q_zu u`` column by column (each column an independent multiply-add
-    over the rows, which the compiler vectorizes), O(m²), then ``z·v``."""
+    over the rows, which the compiler vectorizes), O(m²), then ``z·v``. ``pivoted`` (a
+    constant where it is inlined): False at rest, whose forms' s entries are zero — each
+    s term is then −0.0, which the compiler drops (x + −0.0 is x): a third of the rest
+    phase's loads and products."""
     n = z.size
     f = hold.shape[1] - 3
-    p0 = hold[0, f] * u0 + hold[0, f + 1] * u1 + hold[0, f + 2] * sgn
-    p1 = hold[1, f] * u0 + hold[1, f + 1] * u1 + hold[1, f + 2] * sgn
+    p0 = hold[0, f] * u0 + hold[0, f + 1] * u1 + pivot_term(hold[0, f + 2], sgn, pivoted)
+    p1 = hold[1, f] * u0 + hold[1, f + 1] * u1 + pivot_term(hold[1, f + 2], sgn, pivoted)
     Qf0, Qf1, Qf2 = Q[f], Q[f + 1], Q[f + 2]
-    w_d = (Qf0[f] * u0 + 2.0 * (Qf0[f + 1] * u1 + Qf0[f + 2] * sgn)) * u0
-    w_d += (Qf1[f + 1] * u1 + 2.0 * Qf1[f + 2] * sgn) * u1 + Qf2[f + 2] * sgn * sgn
+    w_d = (Qf0[f] * u0 + 2.0 * (Qf0[f + 1] * u1 + pivot_term(Qf0[f + 2], sgn, pivoted))) * u0
+    w_d += (Qf1[f + 1] * u1 + 2.0 * pivot_term(Qf1[f + 2], sgn, pivoted)) * u1 \
+        + pivot_term(pivot_term(Qf2[f + 2], sgn, pivoted), sgn, pivoted)
     h0, h1 = hold[0], hold[1]
     if coupled:
         for r in range(n):
-            v[r] = 2.0 * (Qf0[r] * u0 + Qf1[r] * u1 + Qf2[r] * sgn)
+            v[r] = 2.0 * (Qf0[r] * u0 + Qf1[r] * u1 + pivot_term(Qf2[r], sgn, pivoted))
         for c in range(n):
             zc = z[c]
             col = Q[c]
@@ -106,12 +110,20 @@ def form_work(hold, Q, coupled, z, v, u0, u1, sgn):
             a, b = 2 * j, 2 * j + 1
             x, y = z[a], z[b]
             qa, qb = Q[a], Q[b]
-            w_d += (x * (qa[a] * x + 2.0 * (qa[b] * y + Qf0[a] * u0 + Qf1[a] * u1 + Qf2[a] * sgn))
-                    + y * (qb[b] * y + 2.0 * (Qf0[b] * u0 + Qf1[b] * u1 + Qf2[b] * sgn)))
+            sa, sb = pivot_term(Qf2[a], sgn, pivoted), pivot_term(Qf2[b], sgn, pivoted)
+            w_d += (x * (qa[a] * x + 2.0 * (qa[b] * y + Qf0[a] * u0 + Qf1[a] * u1 + sa))
+                    + y * (qb[b] * y + 2.0 * (Qf0[b] * u0 + Qf1[b] * u1 + sb)))
             p0 += h0[a] * x + h0[b] * y
             p1 += h1[a] * x + h1[b] * y
     w_in = u0 * p0 + u1 * p1
     return w_in, w_d, abs(w_in)
+
+
+@njit(cache=True, forceinline=True)
+def pivot_term(coefficient, sgn, pivoted):
+    """``coefficient · s`` of a form's s entry, or −0.0 (the identity of addition, which the
+    compiler drops with the load) where the phase has no pivot (``pivoted`` False)."""
+    return coefficient * sgn if pivoted else -0.0
 
 
 @njit(cache=True, forceinline=True)

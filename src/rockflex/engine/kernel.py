@@ -284,7 +284,8 @@ def fast_step(ph, c, step, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, energ
     roof1 += ph.ground[OUT_ROOF] * u1 + ph.pivot[OUT_ROOF] * sgn
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
     if energy:
-        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, flat[:2 * m], ws.form, u0, u1, sgn))
+        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, flat[:2 * m], ws.form, u0, u1, sgn,
+                                     p == ROCK))
     return True, mode, g1, r1, th1, roof1, vb1
 
 
