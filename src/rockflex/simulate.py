@@ -73,11 +73,8 @@ def set_up_steps(systems, h: float, energy: bool = True):
     them: their eigen-decompositions (:func:`~rockflex.model.hybrid.decompose`) and steps
     (:func:`~rockflex.engine.coefficients.nominal_steps`) together, the numbers of one at a
     time in a fraction of the numpy calls (a sweep's chunk sets up its systems together)."""
-    todo = []
-    for hs in systems:
-        steps = _STEPS.setdefault(hs, {})
-        if (h, True) not in steps and (h, energy) not in steps and hs not in todo:
-            todo.append(hs)
+    todo = list({id(hs): hs for hs in systems
+                 if (h, True) not in _STEPS.setdefault(hs, {}) and (h, energy) not in _STEPS[hs]}.values())
     if todo:
         decompose(todo)
         made = nominal_steps([hs.kernel_arrays() for hs in todo], h, energy, [hs.damping_diag for hs in todo])

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .propagation import advance, dot_re
+from .propagation import advance, dot_re, pivot_term
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
 __all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "form_work", "kinetic",
@@ -117,13 +117,6 @@ def form_work(hold, Q, coupled, z, v, u0, u1, sgn, pivoted):
             p1 += h1[a] * x + h1[b] * y
     w_in = u0 * p0 + u1 * p1
     return w_in, w_d, abs(w_in)
-
-
-@njit(cache=True, forceinline=True)
-def pivot_term(coefficient, sgn, pivoted):
-    """``coefficient · s`` of a form's s entry, or −0.0 (the identity of addition, which the
-    compiler drops with the load) where the phase has no pivot (``pivoted`` False)."""
-    return coefficient * sgn if pivoted else -0.0
 
 
 @njit(cache=True, forceinline=True)

@@ -186,8 +186,8 @@ def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd, pivote
     """One nominal step (out ← E y + C0 u_0 + C1 u_1 + s CC) and four outputs Re(r·out),
     in one pass; ``y`` and ``out`` are the coordinates read as floats, (2m,)
     ``[Re y_1, Im y_1, …]``. ``pivoted`` (a constant where it is inlined): False at rest,
-    whose s and CC are zero — the term is left out, two loads and two products a coordinate
-    (adding its zero changes no number but the sign of a zero sum).
+    whose s and CC are zero — the term is left out (:func:`pivot_term`), two loads and two
+    products a coordinate.
 
     Written in real arithmetic: a complex coefficient times a real input is two products,
     where complex arithmetic would multiply by its zero imaginary part too (the same sums in
@@ -202,12 +202,8 @@ def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd, pivote
     for i in range(E.size):
         e, p, q = E[i], C0[i], C1[i]
         zr, zi = y[2 * i], y[2 * i + 1]
-        vr = e.real * zr - e.imag * zi + p.real * u0 + q.real * u1
-        vi = e.real * zi + e.imag * zr + p.imag * u0 + q.imag * u1
-        if pivoted:
-            r = CC[i]
-            vr += sgn * r.real
-            vi += sgn * r.imag
+        vr = e.real * zr - e.imag * zi + p.real * u0 + q.real * u1 + pivot_term(CC[i].real, sgn, pivoted)
+        vi = e.real * zi + e.imag * zr + p.imag * u0 + q.imag * u1 + pivot_term(CC[i].imag, sgn, pivoted)
         out[2 * i] = vr
         out[2 * i + 1] = vi
         a += ra[i].real * vr - ra[i].imag * vi
@@ -215,6 +211,15 @@ def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd, pivote
         c += rc[i].real * vr - rc[i].imag * vi
         d += rd[i].real * vr - rd[i].imag * vi
     return a, b, c, d
+
+
+@njit(cache=True, forceinline=True)
+def pivot_term(coefficient, sgn, pivoted):
+    """``coefficient · s``, a term of the pivot's constant input, or −0.0 where the phase has
+    none (``pivoted`` False: at rest s and its coefficients are zero). −0.0 is the identity of
+    addition (x + −0.0 is x for every x), so the compiler drops the term and its loads; adding
+    the zero product instead would change no number but the sign of a zero sum."""
+    return coefficient * sgn if pivoted else -0.0
 
 
 @njit(cache=True, forceinline=True)

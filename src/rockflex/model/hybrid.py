@@ -317,9 +317,8 @@ def decompose(systems):
     system alone, in a fraction of the calls; a sweep's chunk sets up its systems
     together)."""
     sizes: dict = {}                                # state size → the systems of that size
-    for hs in systems:
-        if hs._eigen is None and all(hs is not other for other in sizes.get(hs.state_size, ())):
-            sizes.setdefault(hs.state_size, []).append(hs)
+    for hs in {id(hs): hs for hs in systems if hs._eigen is None}.values():
+        sizes.setdefault(hs.state_size, []).append(hs)
     for n, group in sizes.items():
         S = len(group)
         lam = np.zeros((S, 2, n), complex)

@@ -101,20 +101,20 @@ def _response_batches(plan: Plan, records, runs, load, out: dict):
     run before it in this thread ended on the same (:data:`_CARRIED`)."""
     carried = _CARRIED.__dict__                     # this thread's
     batches: dict = {}                              # loads → RecordBatch
-    chosen, steps = [], {}                          # the batch of each run; h0 → the systems with it
+    chosen, steps = [], {}                          # the loads of each run; h0 → the systems with it
     for j, stop_j, hs in runs:
         pairs = [_response_load(plan, [int(a[u]) for a in load]) for u in range(j, stop_j)]
         loads = tuple((id(records[ri]), f) for ri, f in pairs)
         if loads not in batches:
             batches[loads] = carried["batch"] if carried.get("loads") == loads else \
                 RecordBatch([records[ri] for ri, _ in pairs], [f for _, f in pairs])
-        chosen.append(batches[loads])
+        chosen.append(loads)
         for g in batches[loads].groups:
             steps.setdefault(g[0], []).append(hs)
     for h0, systems in steps.items():               # the chunk's systems set up together
         set_up_steps(systems, h0, False)
-    work = [(j, stop_j, hs, batch, tuple(rest_key(hs, g[0]) for g in batch.groups))
-            for (j, stop_j, hs), batch in zip(runs, chosen)]
+    work = [(j, stop_j, hs, batches[loads], tuple(rest_key(hs, g[0]) for g in batches[loads].groups))
+            for (j, stop_j, hs), loads in zip(runs, chosen)]
     sharing: dict = {}                              # (batch, keys) → the systems with them, in order
     for item in work:
         sharing.setdefault((id(item[3]), item[4]), []).append(item)
@@ -129,10 +129,10 @@ def _response_batches(plan: Plan, records, runs, load, out: dict):
             peaks = run_records(hs, batch, overturning=plan.overturning, shared=shared if share else None)
             for name in RESPONSE_FIELDS:
                 out[name][j:stop_j] = peaks[name]
-    last = work[-1][3] if work else None
+    last = chosen[-1] if chosen else None
     carried.clear()
-    carried.update(loads=next((k for k, b in batches.items() if b is last), None), batch=last,
-                    shared=shared if shared is not None and shared.batch is last else None)
+    carried.update(loads=last, batch=batches.get(last),
+                   shared=shared if shared is not None and shared.batch is batches.get(last) else None)
 
 
 _CARRIED = threading.local()
