@@ -64,8 +64,7 @@ def step_coefficients(hs: HybridSystem, h: float, energy: bool = True) -> Step:
     the energy quadrature nodes if ``energy`` (cached per system and h; coefficients with
     the nodes serve a run without energy too)."""
     set_up_steps([hs], h, energy)
-    steps = _STEPS[hs]
-    return steps[(h, True)] if (h, True) in steps else steps[(h, energy)]
+    return _cached_step(hs, h, energy)
 
 
 def set_up_steps(systems, h: float, energy: bool = True):
@@ -73,13 +72,19 @@ def set_up_steps(systems, h: float, energy: bool = True):
     them: their eigen-decompositions (:func:`~rockflex.model.hybrid.decompose`) and steps
     (:func:`~rockflex.engine.coefficients.nominal_steps`) together, the numbers of one at a
     time in a fraction of the numpy calls (a sweep's chunk sets up its systems together)."""
-    todo = list({id(hs): hs for hs in systems
-                 if (h, True) not in _STEPS.setdefault(hs, {}) and (h, energy) not in _STEPS[hs]}.values())
+    todo = [hs for hs in {id(hs): hs for hs in systems}.values() if _cached_step(hs, h, energy) is None]
     if todo:
         decompose(todo)
         made = nominal_steps([hs.kernel_arrays() for hs in todo], h, energy, [hs.damping_diag for hs in todo])
         for hs, step in zip(todo, made):
-            _STEPS[hs][(h, energy)] = step
+            _STEPS.setdefault(hs, {})[(h, energy)] = step
+
+
+def _cached_step(hs: HybridSystem, h: float, energy: bool) -> Step | None:
+    """The cached Step of ``hs`` and h that serves ``energy`` (one with the energy forms
+    serves a run without them too), or None."""
+    steps = _STEPS.get(hs, {})
+    return steps[(h, True)] if (h, True) in steps else steps.get((h, energy))
 
 
 SLENDER_LIMIT = 0.3

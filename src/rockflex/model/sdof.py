@@ -19,17 +19,17 @@ SA_DAMPING = 0.05
 
 
 @njit(cache=True)
-def _peak_displacements(acc, which, steps, peaks):
+def _peak_displacements(acc, which, coefficients, peaks):
     """``peaks`` (P,) ← max_k |u(t_k)| of P oscillators under one record, all advanced
     sample by sample (their steps are independent: the processor overlaps them);
-    ``steps`` (H, 8, P): for each of the H step lengths the rows Φ₀₀, Φ₀₁, Γ0₀, Γ1₀,
+    ``coefficients`` (H, 8, P): for each of the H step lengths the rows Φ₀₀, Φ₀₁, Γ0₀, Γ1₀,
     Φ₁₀, Φ₁₁, Γ0₁, Γ1₁ over the oscillators; ``which`` (samples − 1,) each sample's."""
-    P = steps.shape[2]
+    P = coefficients.shape[2]
     d = np.zeros(P)
     v = np.zeros(P)
     peaks[:] = 0.0
     for k in range(acc.size - 1):
-        c = steps[which[k]]
+        c = coefficients[which[k]]
         a0 = acc[k]
         a1 = acc[k + 1]
         for p in range(P):
@@ -74,11 +74,11 @@ def pseudo_acceleration(record: Record, periods, damping: float = SA_DAMPING) ->
         hs, which = np.unique(steps, return_inverse=True)
         which = which.astype(np.int64)
     w = 2.0 * math.pi / T.ravel()
-    steps = np.empty((hs.size, 8, w.size))
+    coefficients = np.empty((hs.size, 8, w.size))      # each step length's, over the periods
     for j in range(w.size):
         for i, h in enumerate(hs):
             Phi, G0, G1 = sdof_step(float(w[j]), damping, float(h))
-            steps[i, :, j] = (Phi[0, 0], Phi[0, 1], G0[0], G1[0], Phi[1, 0], Phi[1, 1], G0[1], G1[1])
+            coefficients[i, :, j] = (Phi[0, 0], Phi[0, 1], G0[0], G1[0], Phi[1, 0], Phi[1, 1], G0[1], G1[1])
     peaks = np.empty(w.size)
-    _peak_displacements(acc, which, steps, peaks)           # every period in one pass
+    _peak_displacements(acc, which, coefficients, peaks)           # every period in one pass
     return (w * w * peaks).reshape(T.shape)
