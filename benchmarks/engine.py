@@ -11,7 +11,9 @@
    a worktree of today's main), loaded by path into this process (target: ≥ 1.5× faster),
    the engine named by ``--first`` loaded first: the one loaded second can run slower,
    whichever it is (baseline.py), so quote both orders; ``--first isolated`` times the two
-   peaks-only engines each in a process of its own instead, in turns (``--rounds``);
+   peaks-only engines each in a process of its own instead, in turns (``--rounds``), and with
+   them ours' def/eoff in each of its processes (the median of the rounds and their range:
+   the ratio moves from one process to the next by more than most changes to the engine);
 4. the full 10-story model's default call against the solve_ivp reference
    (tests/reference.py) on the same two records (target ≥ 1000×). The reference runs on the
    first ``--reference-seconds`` of each record and its time is scaled to the whole record
@@ -170,8 +172,8 @@ def reference_table(recs, repeats, seconds):
 
 def peaks_times(pkg, recs, repeats):
     """Median seconds of package ``pkg``'s peaks-only call on every case of the speed table
-    (and, for rockflex, the same under overturning='threshold', the baseline's rule), keyed
-    "record|system|model"."""
+    (and, for rockflex, the same under overturning='threshold', the baseline's rule, and its
+    default and energy-off calls), keyed "record|system|model"."""
     sim = importlib.import_module(pkg.__name__ + ".simulate")
     warm_engine(pkg)
     out = {}
@@ -182,10 +184,16 @@ def peaks_times(pkg, recs, repeats):
             for label, k in (("surrogate", 1), ("full", s.building.stories)):
                 hs = pkg.HybridSystem(s, k)
                 fns = {"peaks": lambda hs=hs, r=r: sim.run_hybrid(hs, r, series=False, energy=False)}
+                calls = {}
                 if pkg is rf:
                     fns["thr"] = lambda hs=hs, r=r: sim.run_hybrid(hs, r, series=False, energy=False,
                                                                    overturning="threshold")
-                out[f"{rname}|{name}|{label}"] = interleaved(fns, repeats)
+                    # ours' default and energy-off calls, in turns apart from the peaks-only ones
+                    # (the baseline's process times those alone)
+                    calls = {"default": lambda hs=hs, r=r: sim.run_hybrid(hs, r),
+                             "eoff": lambda hs=hs, r=r: sim.run_hybrid(hs, r, energy=False)}
+                out[f"{rname}|{name}|{label}"] = {**interleaved(fns, repeats),
+                                                  **(interleaved(calls, repeats) if calls else {})}
     return out
 
 
@@ -201,17 +209,21 @@ def isolated_table(args, recs):
         runs = alternating_processes(lambda who: [sys.executable, here, *common, "--child", who,
                                                   "--child-folder", folder], args.rounds)
     print(f"\npeaks-only call, each rockflex in a process of its own, {args.rounds} rounds in turns "
-          f"(medians of {args.repeats} repeats each): base/peaks, base/thr = the baseline's time over ours")
+          f"(medians of {args.repeats} repeats each): base/peaks, base/thr = the baseline's time over ours; "
+          "def/eoff = ours' default call over its energy-off call in the same process, the median of the "
+          "rounds' ratios and their range (it moves from process to process)")
     print(f"{'record':20s} {'system':20s} {'model':9s} {'peaks/s':>10s} {'base/s':>10s} {'base/peaks':>10s} "
-          f"{'base/thr':>9s}")
+          f"{'base/thr':>9s} {'def/eoff':>8s} {'range':>11s}")
     for case in runs["ours"][0]:
         rname, name, label = case.split("|")
         steps = recs[rname].npts - 1
         ours = statistics.median(r[case]["peaks"] for r in runs["ours"])
         thr = statistics.median(r[case]["thr"] for r in runs["ours"])
         base = statistics.median(r[case]["peaks"] for r in runs["baseline"])
+        def_eoff = [r[case]["default"] / r[case]["eoff"] for r in runs["ours"]]
         print(f"{rname:20s} {name:20s} {label:9s} {steps / ours:10.3g} {steps / base:10.3g} "
-              f"{base / ours:10.2f} {base / thr:9.2f}", flush=True)
+              f"{base / ours:10.2f} {base / thr:9.2f} {statistics.median(def_eoff):8.2f} "
+              f"{min(def_eoff):5.2f}-{max(def_eoff):.2f}", flush=True)
 
 
 def main(argv=None):
