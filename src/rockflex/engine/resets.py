@@ -75,20 +75,21 @@ def overturn(c, events, n_ev, t, sgn, x):
 
 
 @njit(cache=True)
-def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, x, y, work_done):
+def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, x, y, energy, work_done):
     """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
     and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
     ``q̇ += lever θ̇``, ``θ̇ = 0``, rest. Restitution (Eq 21): ``θ̇ ← r θ̇`` about the other
     pivot, or rest when |θ̇| falls below ``rest_velocity`` or the rebound θ̇₊²/(2|θ̈₊|)
     below ``rest_amplitude`` (the superstructure can hold |θ̇₊| above the velocity
     threshold while pushing θ back at once, and bounces far below the resolution of θ
-    would chatter on without end). The kinetic energy lost goes to
-    ``work_done[WORK_IMPACT_LOSS]``. Returns (to rest, number of events); when it rocks
-    on, y holds the rocking phase's coordinates of x (θ̇ row ``thd_row`` of the phase
-    ``prop``)."""
+    would chatter on without end). With the energy balance on (``energy``), the kinetic
+    energy lost goes to ``work_done[WORK_IMPACT_LOSS]`` (two quadratic forms of M, O(k²): a
+    podium's full model has tens of thousands of impacts). Returns (to rest, number of
+    events); when it rocks on, y holds the rocking phase's coordinates of x (θ̇ row
+    ``thd_row`` of the phase ``prop``)."""
     nk = c.modes + 1
     counts[COUNT_IMPACTS] += 1
-    ke_before = kinetic(x, inertia.mass, nk)
+    ke_before = kinetic(x, inertia.mass, nk) if energy else 0.0
     thd = x[nk]
     x[0] = 0.0
     n_ev = record_event(events, n_ev, t, EV_IMPACT, sgn, x)
@@ -106,7 +107,8 @@ def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, 
             to_rest = thdd < 0.0 and x[nk] * x[nk] < -2.0 * thdd * c.rest_amplitude
         if to_rest:
             x[nk] = 0.0
-    work_done[WORK_IMPACT_LOSS] += ke_before - kinetic(x, inertia.mass, nk)
+    if energy:
+        work_done[WORK_IMPACT_LOSS] += ke_before - kinetic(x, inertia.mass, nk)
     return to_rest, n_ev
 
 
