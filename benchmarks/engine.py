@@ -184,16 +184,14 @@ def peaks_times(pkg, recs, repeats):
             for label, k in (("surrogate", 1), ("full", s.building.stories)):
                 hs = pkg.HybridSystem(s, k)
                 fns = {"peaks": lambda hs=hs, r=r: sim.run_hybrid(hs, r, series=False, energy=False)}
-                calls = {}
                 if pkg is rf:
                     fns["thr"] = lambda hs=hs, r=r: sim.run_hybrid(hs, r, series=False, energy=False,
                                                                    overturning="threshold")
-                    # ours' default and energy-off calls, in turns apart from the peaks-only ones
-                    # (the baseline's process times those alone)
-                    calls = {"default": lambda hs=hs, r=r: sim.run_hybrid(hs, r),
-                             "eoff": lambda hs=hs, r=r: sim.run_hybrid(hs, r, energy=False)}
-                out[f"{rname}|{name}|{label}"] = {**interleaved(fns, repeats),
-                                                  **(interleaved(calls, repeats) if calls else {})}
+                times = out[f"{rname}|{name}|{label}"] = interleaved(fns, repeats)
+                if pkg is rf:      # in turns apart from the peaks-only calls, which the baseline times alone
+                    times.update(interleaved({"default": lambda hs=hs, r=r: sim.run_hybrid(hs, r),
+                                              "eoff": lambda hs=hs, r=r: sim.run_hybrid(hs, r, energy=False)},
+                                             repeats))
     return out
 
 

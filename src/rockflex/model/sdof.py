@@ -80,5 +80,5 @@ def pseudo_acceleration(record: Record, periods, damping: float = SA_DAMPING) ->
             Phi, G0, G1 = sdof_step(float(w[j]), damping, float(h))
             coefficients[i, :, j] = (Phi[0, 0], Phi[0, 1], G0[0], G1[0], Phi[1, 0], Phi[1, 1], G0[1], G1[1])
     peaks = np.empty(w.size)
-    _peak_displacements(acc, which, coefficients, peaks)           # every period in one pass
+    _peak_displacements(acc, which, coefficients, peaks)      # every period in one pass
     return (w * w * peaks).reshape(T.shape)
