@@ -24,10 +24,14 @@ and is compiled without numba's runtime (``_nrt=False``), so no reference count 
 or dropped in the loop: each is a call, dozens per general step, which took 55 % of a 2DOF
 general step at rest (0.7 → 0.3 µs without them). A run of fast steps is one call,
 :func:`fast_run`, whose loop has the registers to itself (inlined into :func:`run` it shared
-them with the general path: a sweep's batch at rest took 8 % longer). The steps taken at
-events are calls too, and the small functions they are made of (the propagation, the guards
-and their rates) are inlined into them: as calls they cost more than their work (a general
-step of the 2DOF at rest took 1.3 µs with them as calls, 0.7 µs inlined).
+them with the general path: a sweep's batch at rest took 8 % longer); it is given the nominal
+step length, not the whole :class:`~rockflex.engine.records.Step`. The steps taken at events
+(:func:`next_event`, :func:`handle_event`) are inlined into the loop, and so are the small
+functions they are made of (the propagation, the guards and their rates): a call copies
+every array of its arguments (seven words or more each), and as calls they cost more than
+their work. The podium's 2DOF has an impact every 44 steps under El Centro: with the two
+event steps as calls, copying their arguments (and fast_run's whole Step) was a third of
+its run (perf, by compiled function), and the run took 1.3–1.6× as long.
 """
 from __future__ import annotations
 
@@ -139,7 +143,7 @@ def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, 
     last = time.size - 1
     while j < last:
         if ph.fastable and not mode.fresh:             # as many fast steps in a row as it takes
-            j, mode, g_prev, r_prev, done = fast_run(ph, contact, step, buf, mode, g_prev, r_prev,
+            j, mode, g_prev, r_prev, done = fast_run(ph, contact, step.h, buf, mode, g_prev, r_prev,
                                                      time, accel, j, p, done)
             if j == last:
                 break
@@ -165,8 +169,8 @@ def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, 
                 mode = Mode(mode.phase, mode.pivot, False, mode.lifted, mode.armed)
                 break
             tc += t_ev
-            status, n_ev, mode = handle_event(ph, phases, contact, inertia, step, buf, n_ev, mode, g_ev,
-                                              at_event, t_ev, uc, slope, t0 + tc, u0 + slope * tc)
+            status, n_ev, mode = handle_event(ph, phases, contact, inertia, buf, n_ev, mode, g_ev, at_event,
+                                              t_ev, uc, slope, t0 + tc, u0 + slope * tc)
             if status != GO_ON:
                 return Outcome(status, n_ev, done, status == OK, mode.pivot)
         done = record_sample(buf, y, j, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel,
@@ -186,7 +190,7 @@ def any_nonzero(y):
 
 
 @njit(cache=True)
-def fast_run(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, p, done):
+def fast_run(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, done):
     """Steps j, j+1, … of phase p by :func:`fast_step` and :func:`record_sample` while
     each is nominal and no guard can have fired in it: the loop of the common case, a call
     of its own apart from the general path. Returns (the first step
@@ -199,15 +203,15 @@ def fast_run(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, p, done):
     registers (a 2DOF step at rest without energy took 30 ns in it, 25 in its own)."""
     if p == REST:
         if buf.energy:
-            return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, REST, True, done)
-        return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, REST, False, done)
+            return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, REST, True, done)
+        return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, REST, False, done)
     if buf.energy:
-        return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, ROCK, True, done)
-    return fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, ROCK, False, done)
+        return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, ROCK, True, done)
+    return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, ROCK, False, done)
 
 
 @njit(cache=True, forceinline=True)
-def fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, p, energy, done):
+def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, done):
     """The loop of :func:`fast_run` for phase p (REST or ROCK) with the energy balance on
     or off, both constants where it is inlined. The state and the next one trade places
     after a step instead of being copied (a copy put a second store and load on the chain
@@ -219,9 +223,9 @@ def fast_loop(ph, c, step, buf, mode, g_prev, r_prev, time, accel, j, p, energy,
     while j < last:
         u0, u1 = accel[j], accel[j + 1]
         h = time[j + 1] - time[j]
-        if not is_nominal(h, step.h, time[j + 1]):
+        if not is_nominal(h, h0, time[j + 1]):
             break
-        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, step, buf, mode, g_prev, r_prev, u0, u1, h,
+        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h,
                                                          (u1 - u0) / h, p, energy, flat, flat_new)
         if not taken:
             break
@@ -261,7 +265,7 @@ def is_nominal(h, h0, t1):
 
 
 @njit(cache=True, forceinline=True)
-def fast_step(ph, c, step, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, energy, flat, flat_new):
+def fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, energy, flat, flat_new):
     """A whole nominal step by its precomputed coefficients from the state ``flat`` (y read as
     floats) to ``flat_new``, taken (its work added) when no guard can have fired in it; the
     caller makes ``flat_new`` the state. Returns (taken,
@@ -325,7 +329,7 @@ def fast_rock_outputs(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
     return suspect, th1, thd1, roof1, vb1
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def next_event(ph, c, ws, mode, tau, uc, slope, u1):
     """The general path from y over (0, τ]: ynew ← the state at τ (or at the event, when
     the third value is True) and the earliest guard crossing. Returns (event time in the
@@ -412,8 +416,8 @@ def finish_substep(ph, c, inertia, step, buf, p, sgn, tau, uc, slope, u1):
     return dot_re(rows[OUT_THETA], y), dot_re(rows[OUT_THETA_DOT], y)
 
 
-@njit(cache=True)
-def handle_event(ph, phases, c, inertia, step, buf, n_ev, mode, g_ev, at_event, t_ev, uc, slope, te, ue):
+@njit(cache=True, forceinline=True)
+def handle_event(ph, phases, c, inertia, buf, n_ev, mode, g_ev, at_event, t_ev, uc, slope, te, ue):
     """The (sub)step to its event at t_ev (its work added, x ← the state at the event,
     time ``te``, ground acceleration ``ue``), the peaks there, and the event's reset.
     Returns (GO_ON, or the Status the run ends with; the number of events; the Mode)."""
