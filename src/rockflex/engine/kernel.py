@@ -29,9 +29,10 @@ step length, not the whole :class:`~rockflex.engine.records.Step`. The steps tak
 (:func:`next_event`, :func:`handle_event`) are inlined into the loop, and so are the small
 functions they are made of (the propagation, the guards and their rates): a call copies
 every array of its arguments (seven words or more each), and as calls they cost more than
-their work. The podium's 2DOF has an impact every 44 steps under El Centro: with the two
-event steps as calls, copying their arguments (and fast_run's whole Step) was a third of
-its run (perf, by compiled function), and the run took 1.3–1.6× as long.
+their work. The podium's 2DOF has an impact every 44 steps under El Centro ×20: with the
+two event steps as calls, the loop's own function had 47 % of its samples (perf, by compiled
+function), most of them copying arguments, and the run took about 1.7× as long
+(benchmarks/RESULTS-engine.md).
 """
 from __future__ import annotations
 
