@@ -9,7 +9,10 @@ cache is an empty folder: everything is compiled there, and the child writes the
 every compiled function of :mod:`rockflex.engine` (each overload's library:
 ``get_pointer_to_function``). ``perf record`` samples the child; each sample is put in the
 compiled function that starts at or below it. Functions inlined into others (most of the
-small ones) count as their callers. Compiling takes a few minutes.
+small ones) count as their callers. A function compiled again into another's library (LLVM
+may copy a callee there) has one address by its name, so samples in its other copies fall
+to the function laid out before them: a "(wrapper)" line (the Python entry of a function,
+never on a run's path) with a large share is such a copy. Compiling takes a few minutes.
 """
 from __future__ import annotations
 
