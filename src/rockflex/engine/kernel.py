@@ -165,7 +165,7 @@ def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, 
                 n_ev, mode = undo_uplift(phases.V[ROCK], phases.W[REST], buf.counts, n_ev, x, y, mode)
                 continue
             if t_ev < 0.0:
-                g_prev, r_prev = finish_substep(ph, contact, inertia, step, buf, p, mode.pivot, tau, uc,
+                g_prev, r_prev = finish_substep(ph, contact, inertia, buf, p, mode.pivot, tau, uc,
                                                 slope, u1)
                 mode = Mode(mode.phase, mode.pivot, False, mode.lifted, mode.armed)
                 break
@@ -400,7 +400,7 @@ def next_rocking_event(rows, prop, c, sgn, fresh, lifted, y, ynew, work, m, tau,
 
 
 @njit(cache=True, forceinline=True)
-def finish_substep(ph, c, inertia, step, buf, p, sgn, tau, uc, slope, u1):
+def finish_substep(ph, c, inertia, buf, p, sgn, tau, uc, slope, u1):
     """The (sub)step to the end of the step without event: its work added, y ← ynew.
     Returns the guarded output and its rate at the end (M_o, Ṁ_o at rest; θ, θ̇
     rocking), carried to the next step's fast path."""
