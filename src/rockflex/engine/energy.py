@@ -37,12 +37,17 @@ nodes), where 4 nodes on panels of one radian each reach 1.3e-6 with up to twice
 
 
 @njit(cache=True)
-def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, lam_max, work):
+def energy_quadrature(prop, power_row, velocity, sgn, y0, tau, uc, slope, damp, lam_max, work, v):
     """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by Gauss–Legendre on
-    the exact solution (``power_row``: the OUT_POWER row, ``Vvel`` the velocity rows of V,
-    ``lam_max`` the phase's largest |λ|): 4 nodes where the fastest product of two
-    coordinates turns by at most :data:`QUADRATURE_ANGLES` [0] radians, else 8 on each panel
-    of at most [1] radians."""
+    the exact solution (``power_row``: the OUT_POWER row, ``velocity`` the velocity rows of V
+    by column, (m, 2, k+1), ``lam_max`` the phase's largest |λ|, ``work`` and ``v`` scratch of
+    m and k+1 entries): 4 nodes where the fastest product of two coordinates turns by at most
+    :data:`QUADRATURE_ANGLES` [0] radians, else 8 on each panel of at most [1] radians.
+
+    The velocities at a node, ``ż = Re(V[nk:] y)``, are formed column by column: one
+    multiply-add over all velocities per coordinate, independent across the velocities (the
+    compiler vectorizes it), where a dot product per velocity was one chain of sums. Each
+    velocity's sum runs over the coordinates in the same order either way: the same numbers."""
     angle = 2.0 * lam_max * tau
     panels = 1
     if angle <= QUADRATURE_ANGLES[0]:
@@ -61,10 +66,16 @@ def energy_quadrature(prop, power_row, Vvel, sgn, y0, tau, uc, slope, damp, lam_
             advance(prop, sgn, y0, t, uc, slope, work)
             u = uc + slope * t
             w_in -= 0.5 * width * weights[g] * u * dot_re(power_row, work)
+            for i in range(nv):
+                v[i] = 0.0
+            for j in range(velocity.shape[0]):
+                wr, wi = work[j].real, work[j].imag
+                re, im = velocity[j, 0], velocity[j, 1]
+                for i in range(1, nv):                 # θ̇ (i = 0) has no damping
+                    v[i] += re[i] * wr - im[i] * wi
             pd = 0.0
             for i in range(1, nv):
-                v = dot_re(Vvel[i], work)
-                pd += damp[i] * v * v
+                pd += damp[i] * v[i] * v[i]
             w_d += 0.5 * width * weights[g] * pd
     return w_in, w_d, abs(w_in)
 

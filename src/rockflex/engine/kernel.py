@@ -253,7 +253,7 @@ def phase_views(phases, step, buf, nk, p):
     nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m], step.accel[p, :m],
                      step.accel_ground[p], step.accel_pivot[p], phases.mo_rate_row[REST, :m],
                      phases.mo_rate_beta[REST])
-    ev = EnergyView(step.hold[p], step.damping[p], step.coupled[p], step.lam_max[p], phases.V[p, nk:, :m])
+    ev = EnergyView(step.hold[p], step.damping[p], step.coupled[p], step.lam_max[p], step.velocity[p, :m])
     return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0,
                      phases.out_ground[p], phases.out_pivot[p])
 
@@ -408,8 +408,8 @@ def finish_substep(ph, c, inertia, buf, p, sgn, tau, uc, slope, u1):
     ws = buf.workspace
     y = ws.y
     if buf.energy:
-        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.Vvel, sgn, y, tau, uc, slope,
-                                             inertia.damping, ev.lam_max, ws.work))
+        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.velocity, sgn, y, tau, uc, slope,
+                                             inertia.damping, ev.lam_max, ws.work, ws.form))
     copy_into(y, ws.ynew[:m])
     if p == REST:
         mo = guard(GUARD_UPLIFT_LEFT, rows, c, sgn, y, u1) + c.m_r
@@ -425,8 +425,8 @@ def handle_event(ph, phases, c, inertia, buf, n_ev, mode, g_ev, at_event, t_ev, 
     rows, prop, ev = ph.rows, ph.prop, ph.energy
     ws, x, sgn = buf.workspace, buf.state, mode.pivot
     if buf.energy:
-        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.Vvel, sgn, ws.y, t_ev, uc, slope,
-                                             inertia.damping, ev.lam_max, ws.work))
+        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.velocity, sgn, ws.y, t_ev, uc, slope,
+                                             inertia.damping, ev.lam_max, ws.work, ws.form))
     if not at_event:
         advance(prop, sgn, ws.y, t_ev, uc, slope, ws.ynew)
     to_state(ph.V, ws.ynew, x)

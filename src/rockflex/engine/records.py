@@ -85,6 +85,8 @@ class Step(NamedTuple):
     damping: np.ndarray      # (2, 2m+3, 2m+3): the symmetric damping form Q (the work zᵀ Q z)
     coupled: np.ndarray      # (2,) int64: 1 where Q couples the coordinates, 0 where it is 2×2-diagonal
     lam_max: np.ndarray      # (2,) the largest |λ| of each phase (the general path's quadrature rule)
+    velocity: np.ndarray     # (2, m, 2, k+1): [p, j, 0 | 1, i] = Re | Im V[p, k+1+i, j], the velocity
+    #                          rows by column (the quadrature's ż, column by column); empty without energy
 
 
 class Events(NamedTuple):
@@ -161,7 +163,7 @@ class EnergyView(NamedTuple):
     damping: np.ndarray      # (2m+3, 2m+3) the damping form
     coupled: int             # it couples the coordinates (else 2×2-diagonal)
     lam_max: float           # the phase's largest |λ|
-    Vvel: np.ndarray         # (k+1, m') velocity rows of V (ż = Re(Vvel y))
+    velocity: np.ndarray     # (m', 2, k+1) the velocity rows of V by column, split in Re and Im
 
 
 class PhaseView(NamedTuple):
