@@ -107,7 +107,7 @@ def test_general_path_quadrature_equals_an_independent_integration(name, p):
         y0 = (ph.W[p] @ x0)[:m]
         u0, u1 = rng.standard_normal(2) * 3.0
         s = 1.0 if p == ROCK else 0.0
-        w_in, w_d, w_abs = energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], step.velocity[p, :m], s,
+        w_in, w_d, w_abs = energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], ph.V_columns[p, :m], s,
                                              y0, tau, u0, (u1 - u0) / tau, hs.damping_diag, lam_max,
                                              np.zeros(m, complex), np.zeros(nk))
         ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, tau)

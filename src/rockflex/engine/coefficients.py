@@ -65,24 +65,14 @@ def nominal_steps(systems, h: float, energy: bool = True, dampings=None) -> list
         start = stop
         if energy:
             hold, form, coupled = work_forms(phases, h, damping)
-            velocity = velocity_columns(phases)
         else:
             hold, form, coupled = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros(2, np.int64)
-            velocity = np.zeros((2, 0, 2, 0))
         accel, accel_ground, accel_pivot = theta_acceleration(phases, gam)
         lam_max = np.array([np.abs(lam[p, :phases.sizes[p]]).max(initial=0.0) for p in range(2)])
         steps.append(Step(float(h), E, C0, C1, CC, accel, accel_ground, accel_pivot, hold, form, coupled,
-                          lam_max, velocity))
+                          lam_max))
     return steps
 
-
-def velocity_columns(phases: Phases):
-    """The velocity rows of each phase's V (ż = Re(V[nk:] y)) by column, split in real and
-    imaginary parts, (2, m, 2, k+1): the general path's quadrature forms ż at a node as one
-    multiply-add over the velocities per coordinate, which the compiler vectorizes."""
-    nk = phases.V.shape[1] // 2
-    vel = np.swapaxes(phases.V[:, nk:, :], 1, 2)                    # (2, m, k+1)
-    return np.ascontiguousarray(np.stack([vel.real, vel.imag], axis=2))
 
 
 def theta_acceleration(phases: Phases, gam):

@@ -37,12 +37,13 @@ nodes), where 4 nodes on panels of one radian each reach 1.3e-6 with up to twice
 
 
 @njit(cache=True)
-def energy_quadrature(prop, power_row, velocity, sgn, y0, tau, uc, slope, damp, lam_max, work, v):
+def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp, lam_max, work, v):
     """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by Gauss–Legendre on
-    the exact solution (``power_row``: the OUT_POWER row, ``velocity`` the velocity rows of V
-    by column, (m, 2, k+1), ``lam_max`` the phase's largest |λ|, ``work`` and ``v`` scratch of
-    m and k+1 entries): 4 nodes where the fastest product of two coordinates turns by at most
-    :data:`QUADRATURE_ANGLES` [0] radians, else 8 on each panel of at most [1] radians.
+    the exact solution (``power_row``: the OUT_POWER row, ``V_columns`` the phase's V by
+    column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|, ``work`` and
+    ``v`` scratch of m and k+1 entries): 4 nodes where the fastest product of two
+    coordinates turns by at most :data:`QUADRATURE_ANGLES` [0] radians, else 8 on each panel
+    of at most [1] radians.
 
     The velocities at a node, ``ż = Re(V[nk:] y)``, are formed column by column: one
     multiply-add over all velocities per coordinate, independent across the velocities (the
@@ -68,11 +69,11 @@ def energy_quadrature(prop, power_row, velocity, sgn, y0, tau, uc, slope, damp, 
             w_in -= 0.5 * width * weights[g] * u * dot_re(power_row, work)
             for i in range(nv):
                 v[i] = 0.0
-            for j in range(velocity.shape[0]):
+            for j in range(V_columns.shape[0]):
                 wr, wi = work[j].real, work[j].imag
-                re, im = velocity[j, 0], velocity[j, 1]
+                re, im = V_columns[j, 0], V_columns[j, 1]
                 for i in range(1, nv):                 # θ̇ (i = 0) has no damping
-                    v[i] += re[i] * wr - im[i] * wi
+                    v[i] += re[nv + i] * wr - im[nv + i] * wi
             pd = 0.0
             for i in range(1, nv):
                 pd += damp[i] * v[i] * v[i]

@@ -104,7 +104,7 @@ def run(time, accel, phases, contact, inertia, step, buf):
     """
     y, x = buf.workspace.y, buf.state
     nk = contact.modes + 1
-    W_rock = phases.W[ROCK]
+    W_rock = phases.W_columns[ROCK]
     n_ev = 0
     s0 = buf.start_pivot
     mode = Mode(REST if s0 == 0.0 else ROCK, s0, False, False, True)
@@ -162,7 +162,8 @@ def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, 
             t_ev, g_ev, at_event, graze, mode = next_event(ph, contact, buf.workspace, mode, tau, uc, slope,
                                                            u1)
             if graze:
-                n_ev, mode = undo_uplift(phases.V[ROCK], phases.W[REST], buf.counts, n_ev, x, y, mode)
+                n_ev, mode = undo_uplift(phases.V_columns[ROCK], phases.W_columns[REST], buf.counts, n_ev, x,
+                                         y, mode)
                 continue
             if t_ev < 0.0:
                 g_prev, r_prev = finish_substep(ph, contact, inertia, buf, p, mode.pivot, tau, uc,
@@ -253,8 +254,8 @@ def phase_views(phases, step, buf, nk, p):
     nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m], step.accel[p, :m],
                      step.accel_ground[p], step.accel_pivot[p], phases.mo_rate_row[REST, :m],
                      phases.mo_rate_beta[REST])
-    ev = EnergyView(step.hold[p], step.damping[p], step.coupled[p], step.lam_max[p], step.velocity[p, :m])
-    return PhaseView(phases.V[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0,
+    ev = EnergyView(step.hold[p], step.damping[p], step.coupled[p], step.lam_max[p])
+    return PhaseView(phases.V_columns[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0,
                      phases.out_ground[p], phases.out_pivot[p])
 
 
@@ -408,7 +409,7 @@ def finish_substep(ph, c, inertia, buf, p, sgn, tau, uc, slope, u1):
     ws = buf.workspace
     y = ws.y
     if buf.energy:
-        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.velocity, sgn, y, tau, uc, slope,
+        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ph.V[:m], sgn, y, tau, uc, slope,
                                              inertia.damping, ev.lam_max, ws.work, ws.form))
     copy_into(y, ws.ynew[:m])
     if p == REST:
@@ -425,7 +426,7 @@ def handle_event(ph, phases, c, inertia, buf, n_ev, mode, g_ev, at_event, t_ev, 
     rows, prop, ev = ph.rows, ph.prop, ph.energy
     ws, x, sgn = buf.workspace, buf.state, mode.pivot
     if buf.energy:
-        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ev.velocity, sgn, ws.y, t_ev, uc, slope,
+        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ph.V[:ph.m], sgn, ws.y, t_ev, uc, slope,
                                              inertia.damping, ev.lam_max, ws.work, ws.form))
     if not at_event:
         advance(prop, sgn, ws.y, t_ev, uc, slope, ws.ynew)
@@ -438,7 +439,7 @@ def handle_event(ph, phases, c, inertia, buf, n_ev, mode, g_ev, at_event, t_ev, 
                        c.lift_accel)
     if n_ev + EVENT_RESERVE > buf.events.time.size:
         return EVENTS_FULL, n_ev, mode
-    W = phases.W
+    W = phases.W_columns
     nk = c.modes + 1
     if g_ev == GUARD_UPLIFT_LEFT or g_ev == GUARD_UPLIFT_RIGHT:
         n_ev, mode = lift_off(W[ROCK], buf.events, buf.counts, n_ev, te, uplift_pivot(g_ev), x, ws.y, nk,

@@ -162,23 +162,33 @@ def dot_re_rate(o, prop, sgn, y, u):
 
 
 @njit(cache=True)
-def to_state(V, y, x):
-    """x ← Re(V y)."""
+def to_state(V_columns, y, x):
+    """x ← Re(V y), V by column (``V_columns[j, 0 | 1, i] = Re | Im V[i, j]``,
+    :class:`~rockflex.model.hybrid.Phases`): one multiply-add over the whole state per
+    coordinate, which the compiler vectorizes. Each entry's sum runs over the coordinates in
+    order, as a dot product per entry would (a chain of sums each): the same numbers."""
     for i in range(x.size):
-        acc = 0.0
-        for j in range(y.size):
-            acc += V[i, j].real * y[j].real - V[i, j].imag * y[j].imag
-        x[i] = acc
+        x[i] = 0.0
+    for j in range(y.size):
+        yr, yi = y[j].real, y[j].imag
+        re, im = V_columns[j, 0], V_columns[j, 1]
+        for i in range(x.size):
+            x[i] += re[i] * yr - im[i] * yi
 
 
 @njit(cache=True)
-def to_modal(W, x, y):
-    """y ← W x."""
-    for i in range(y.size):
-        acc = 0j
-        for j in range(x.size):
-            acc += W[i, j] * x[j]
-        y[i] = acc
+def to_modal(W_columns, x, y):
+    """y ← W x, W by column (``W_columns[j, 2i | 2i+1] = Re | Im W[i, j]``): one
+    multiply-add over y's parts per entry of x, into y read as floats (the same numbers as
+    the complex sums of W's rows, entry by entry and in the same order)."""
+    yf = y.view(np.float64)
+    for i in range(yf.size):
+        yf[i] = 0.0
+    for j in range(x.size):
+        xj = x[j]
+        col = W_columns[j]
+        for i in range(yf.size):
+            yf[i] += col[i] * xj
 
 
 @njit(cache=True)

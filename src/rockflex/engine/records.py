@@ -85,8 +85,6 @@ class Step(NamedTuple):
     damping: np.ndarray      # (2, 2m+3, 2m+3): the symmetric damping form Q (the work zᵀ Q z)
     coupled: np.ndarray      # (2,) int64: 1 where Q couples the coordinates, 0 where it is 2×2-diagonal
     lam_max: np.ndarray      # (2,) the largest |λ| of each phase (the general path's quadrature rule)
-    velocity: np.ndarray     # (2, m, 2, k+1): [p, j, 0 | 1, i] = Re | Im V[p, k+1+i, j], the velocity
-    #                          rows by column (the quadrature's ż, column by column); empty without energy
 
 
 class Events(NamedTuple):
@@ -156,21 +154,20 @@ class NominalView(NamedTuple):
 
 
 class EnergyView(NamedTuple):
-    """The same phase's work forms of the nominal step and its velocity rows (what the
-    energy balance reads)."""
+    """The same phase's work forms of the nominal step (what the energy balance reads, with
+    the phase's V)."""
 
     hold: np.ndarray         # (2, 2m+3) the input-work rows
     damping: np.ndarray      # (2m+3, 2m+3) the damping form
     coupled: int             # it couples the coordinates (else 2×2-diagonal)
     lam_max: float           # the phase's largest |λ|
-    velocity: np.ndarray     # (m', 2, k+1) the velocity rows of V by column, split in Re and Im
 
 
 class PhaseView(NamedTuple):
     """Everything the loop reads of the current phase (views of the caller's arrays, taken at a
     phase change)."""
 
-    V: np.ndarray            # (n, m) x = Re(V y)
+    V: np.ndarray            # (m, 2, n) V by column (Phases.V_columns): x = Re(V y)
     rows: np.ndarray         # (6, m') output rows (OutputRow)
     prop: Propagator
     nominal: NominalView

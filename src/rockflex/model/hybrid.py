@@ -113,6 +113,8 @@ class Phases(NamedTuple):
     Z_rock: np.ndarray        # (n+3, n+3) augmented matrix of a dense rocking phase, else (0, 0)
     out_ground: np.ndarray    # (2, 6) float: each output row's ü_g term (the row is Re(o·y) + this ü_g
     out_pivot: np.ndarray     # (2, 6) float: ... + this s; zero but for a mode-acceleration recovery)
+    V_columns: np.ndarray     # (2, m, 2, n) float: V by column, [p, j, 0 | 1, i] = Re | Im V[p, i, j]
+    W_columns: np.ndarray     # (2, n, 2m) float: W by column, [p, j, 2i | 2i+1] = Re | Im W[p, i, j]
 
 
 @dataclass(eq=False)
@@ -297,7 +299,7 @@ class HybridSystem:
                 mo_rate_beta[p] = self.outputs[p, OUT_MO] @ self.b_ground[p]
             self._kernel = Phases(lam, V, W, beta, np.ascontiguousarray(gam[ROCK]), outputs, mo_rate_row,
                                   mo_rate_beta, sizes, Z[REST], Z[ROCK], self.output_ground.copy(),
-                                  self.output_pivot.copy())
+                                  self.output_pivot.copy(), *by_column(V, W))
         return self._kernel
 
     def kinetic_energy(self, x) -> float:
@@ -347,6 +349,15 @@ def decompose(systems):
         W = np.linalg.inv(Vb) / T[:, :, None, :]
         for s, hs in enumerate(group):
             hs._eigen = (lam[s], V[s], W[s], cond[s])
+
+
+def by_column(V, W):
+    """V (2, n, m) and W (2, m, n) laid out by column for the engine's maps x = Re(V y) and
+    y = W x (:func:`~rockflex.engine.propagation.to_state`, ``to_modal``): V as
+    (2, m, 2, n) real and imaginary parts, W as (2, n, 2m) with the parts interleaved."""
+    V_columns = np.ascontiguousarray(np.stack([V.real, V.imag], axis=2).transpose(0, 3, 2, 1))
+    W_columns = np.ascontiguousarray(np.swapaxes(W, 1, 2)).view(np.float64)
+    return V_columns, W_columns
 
 
 def conjugate_representatives(lam, V, W, frozen=((), ())):
