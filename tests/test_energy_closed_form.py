@@ -6,6 +6,7 @@ from scipy.integrate import solve_ivp
 
 import rockflex as rf
 from rockflex.engine.energy import QUADRATURE_ANGLES, energy_quadrature, form_work
+from rockflex.engine.propagation import advance, advance_at_nodes, phi_terms
 from rockflex.engine.records import Propagator
 from rockflex.model.hybrid import OUT_POWER, REST, ROCK
 from rockflex.simulate import step_coefficients
@@ -109,11 +110,44 @@ def test_general_path_quadrature_equals_an_independent_integration(name, p):
         s = 1.0 if p == ROCK else 0.0
         w_in, w_d, w_abs = energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], ph.V_columns[p, :m], s,
                                              y0, tau, u0, (u1 - u0) / tau, hs.damping_diag, lam_max,
-                                             np.zeros(m, complex), np.zeros(nk))
+                                             np.zeros((4, m), complex), np.zeros(nk))
         ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, tau)
         assert w_in == pytest.approx(ref_in, rel=1e-10, abs=1e-12 * abs(ref_d)), angle
         assert w_d == pytest.approx(ref_d, rel=1e-10), angle
         assert w_abs == abs(w_in)
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("p", [REST, ROCK])
+def test_states_at_the_four_nodes_are_advance_s_bit_for_bit(name, p):
+    """advance_at_nodes (the 4-node quadrature's states, four Horner chains side by side) gives
+    each node the number one advance gives, to the bit, also where the nodes need different
+    numbers of φ₂'s terms (|λ t| across the bounds 1e-4 … 0.25 of exp_phi)."""
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
+        pytest.skip("a dense phase advances by its expm, node by node")
+    m = ph.sizes[p]
+    gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
+    prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
+    lam_max = np.abs(ph.lam[p, :m]).max()
+    nodes = np.polynomial.legendre.leggauss(4)[0]
+    rng = np.random.default_rng(23 + p)
+    mixed = 0
+    for angle in np.geomspace(1e-5, 1.0, 25):
+        tau = angle / (2.0 * lam_max)
+        y0 = rng.standard_normal(m) + 1j * rng.standard_normal(m)
+        uc, slope, s = rng.standard_normal() * 3.0, rng.standard_normal() * 300.0, 1.0 if p == ROCK else 0.0
+        t = tuple(0.0 + 0.5 * tau * (1.0 + x) for x in nodes)
+        out = np.zeros((4, m), complex)
+        advance_at_nodes(prop, s, y0, t, uc, slope, out)
+        for g in range(4):
+            one = np.zeros(m, complex)
+            advance(prop, s, y0, t[g], uc, slope, one)
+            assert np.array_equal(out[g].view(np.float64), one.view(np.float64)), (angle, g)
+        terms = [[phi_terms(abs(lam * tg) ** 2) for tg in t] for lam in ph.lam[p, :m]]
+        mixed += sum(len(set(row)) > 1 for row in terms)
+    assert mixed > 0          # some coordinate's nodes did need different numbers of terms
 
 
 def test_work_forms_are_not_read_past_their_couplings_at_rest():

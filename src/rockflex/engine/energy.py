@@ -13,11 +13,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .propagation import advance, dot_re, pivot_term
+from .propagation import advance, advance_at_nodes, dot_re, pivot_term
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
-__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "form_work", "kinetic",
-           "add_work"]
+__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "node_power", "form_work",
+           "kinetic", "add_work"]
 
 
 def _gauss(n):
@@ -40,45 +40,64 @@ nodes), where 4 nodes on panels of one radian each reach 1.3e-6 with up to twice
 def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp, lam_max, work, v):
     """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by Gauss–Legendre on
     the exact solution (``power_row``: the OUT_POWER row, ``V_columns`` the phase's V by
-    column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|, ``work`` and
-    ``v`` scratch of m and k+1 entries): 4 nodes where the fastest product of two
-    coordinates turns by at most :data:`QUADRATURE_ANGLES` [0] radians, else 8 on each panel
-    of at most [1] radians.
-
-    The velocities at a node, ``ż = Re(V[nk:] y)``, are formed column by column: one
-    multiply-add over all velocities per coordinate, independent across the velocities (the
-    compiler vectorizes it), where a dot product per velocity was one chain of sums. Each
-    velocity's sum runs over the coordinates in the same order either way: the same numbers."""
+    column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|; ``work`` (4, m)
+    complex and ``v`` (k+1,) scratch): 4 nodes where the fastest product of two coordinates
+    turns by at most :data:`QUADRATURE_ANGLES` [0] radians, the states at all four by one
+    :func:`~rockflex.engine.propagation.advance_at_nodes` (but in a dense phase), else 8 on
+    each panel of at most [1] radians, one :func:`~rockflex.engine.propagation.advance` each.
+    The nodes' times are computed as for a single panel, so the numbers are the same as one
+    ``advance`` a node would give."""
     angle = 2.0 * lam_max * tau
-    panels = 1
-    if angle <= QUADRATURE_ANGLES[0]:
-        nodes, weights = GAUSS_4
-    else:
-        nodes, weights = GAUSS_8
-        panels = int(angle / QUADRATURE_ANGLES[1]) + 1
-    width = tau / panels
     w_in = 0.0
     w_d = 0.0
-    nv = damp.size
+    if angle <= QUADRATURE_ANGLES[0]:
+        nodes, weights = GAUSS_4
+        t = (0.0 + 0.5 * tau * (1.0 + nodes[0]), 0.0 + 0.5 * tau * (1.0 + nodes[1]),
+             0.0 + 0.5 * tau * (1.0 + nodes[2]), 0.0 + 0.5 * tau * (1.0 + nodes[3]))
+        if prop[3].shape[0] > 0:                       # a dense phase
+            for g in range(4):
+                advance(prop, sgn, y0, t[g], uc, slope, work[g])
+        else:
+            advance_at_nodes(prop, sgn, y0, t, uc, slope, work)
+        for g in range(4):
+            p_in, p_d = node_power(power_row, V_columns, damp, work[g], v)
+            w_in -= 0.5 * tau * weights[g] * (uc + slope * t[g]) * p_in
+            w_d += 0.5 * tau * weights[g] * p_d
+        return w_in, w_d, abs(w_in)
+    nodes, weights = GAUSS_8
+    panels = int(angle / QUADRATURE_ANGLES[1]) + 1
+    width = tau / panels
+    state = work[0]
     for pnl in range(panels):
         left = pnl * width
         for g in range(nodes.size):
-            t = left + 0.5 * width * (1.0 + nodes[g])
-            advance(prop, sgn, y0, t, uc, slope, work)
-            u = uc + slope * t
-            w_in -= 0.5 * width * weights[g] * u * dot_re(power_row, work)
-            for i in range(nv):
-                v[i] = 0.0
-            for j in range(V_columns.shape[0]):
-                wr, wi = work[j].real, work[j].imag
-                re, im = V_columns[j, 0], V_columns[j, 1]
-                for i in range(1, nv):                 # θ̇ (i = 0) has no damping
-                    v[i] += re[nv + i] * wr - im[nv + i] * wi
-            pd = 0.0
-            for i in range(1, nv):
-                pd += damp[i] * v[i] * v[i]
-            w_d += 0.5 * width * weights[g] * pd
+            tg = left + 0.5 * width * (1.0 + nodes[g])
+            advance(prop, sgn, y0, tg, uc, slope, state)
+            p_in, p_d = node_power(power_row, V_columns, damp, state, v)
+            w_in -= 0.5 * width * weights[g] * (uc + slope * tg) * p_in
+            w_d += 0.5 * width * weights[g] * p_d
     return w_in, w_d, abs(w_in)
+
+
+@njit(cache=True, forceinline=True)
+def node_power(power_row, V_columns, damp, y, v):
+    """The input row's output Re(o_P·y) and the damping power ``Σ c_i ż_i²`` in the state y.
+    The velocities ``ż = Re(V[nk:] y)`` are formed column by column into ``v``: one
+    multiply-add over all velocities per coordinate, independent across the velocities (the
+    compiler vectorizes it), where a dot product per velocity was one chain of sums. Each
+    velocity's sum runs over the coordinates in the same order either way: the same numbers."""
+    nv = damp.size
+    for i in range(nv):
+        v[i] = 0.0
+    for j in range(V_columns.shape[0]):
+        yr, yi = y[j].real, y[j].imag
+        re, im = V_columns[j, 0], V_columns[j, 1]
+        for i in range(1, nv):                         # θ̇ (i = 0) has no damping
+            v[i] += re[nv + i] * yr - im[nv + i] * yi
+    pd = 0.0
+    for i in range(1, nv):
+        pd += damp[i] * v[i] * v[i]
+    return dot_re(power_row, y), pd
 
 
 @njit(cache=True, forceinline=True)

@@ -410,7 +410,7 @@ def finish_substep(ph, c, inertia, buf, p, sgn, tau, uc, slope, u1):
     y = ws.y
     if buf.energy:
         add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ph.V[:m], sgn, y, tau, uc, slope,
-                                             inertia.damping, ev.lam_max, ws.work, ws.form))
+                                             inertia.damping, ev.lam_max, ws.nodes, ws.form))
     copy_into(y, ws.ynew[:m])
     if p == REST:
         mo = guard(GUARD_UPLIFT_LEFT, rows, c, sgn, y, u1) + c.m_r
@@ -427,7 +427,7 @@ def handle_event(ph, phases, c, inertia, buf, n_ev, mode, g_ev, at_event, t_ev, 
     ws, x, sgn = buf.workspace, buf.state, mode.pivot
     if buf.energy:
         add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ph.V[:ph.m], sgn, ws.y, t_ev, uc, slope,
-                                             inertia.damping, ev.lam_max, ws.work, ws.form))
+                                             inertia.damping, ev.lam_max, ws.nodes, ws.form))
     if not at_event:
         advance(prop, sgn, ws.y, t_ev, uc, slope, ws.ynew)
     to_state(ph.V, ws.ynew, x)

@@ -21,9 +21,9 @@ from numba import njit
 
 from ..model.first_order_hold import TINY
 
-__all__ = ["EXPM_TERMS", "exp_phi", "matmul_into", "expm", "advance_dense", "advance", "dot_re",
-           "dot_re_rate", "to_state",
-           "to_modal", "fast_step_outputs", "copy_into", "flush_tiny_parts"]
+__all__ = ["EXPM_TERMS", "exp_phi", "phi_terms", "advance_at_nodes", "matmul_into", "expm", "advance_dense",
+           "advance", "dot_re", "dot_re_rate", "to_state", "to_modal", "fast_step_outputs", "copy_into",
+           "flush_tiny_parts"]
 
 _INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(18)])   # φ₂ = Σ zᵐ/(m+2)!
 
@@ -35,16 +35,7 @@ def exp_phi(z):
     φ₁ = 1 + z φ₂ and eᶻ = 1 + z φ₁."""
     r2 = z.real * z.real + z.imag * z.imag      # |z|², compared with the squared bounds
     if r2 < 1.0:
-        if r2 > 0.0625:                           # |z| > 0.25
-            top = 17
-        elif r2 > 2.5e-3:                         # |z| > 0.05
-            top = 12
-        elif r2 > 2.5e-5:                         # |z| > 5e-3
-            top = 8
-        elif r2 > 1e-8:                           # |z| > 1e-4
-            top = 5
-        else:
-            top = 3
+        top = phi_terms(r2)
         p2 = complex(_INV_FACT2[top])
         for m in range(top - 1, -1, -1):
             p2 = p2 * z + _INV_FACT2[m]
@@ -54,6 +45,56 @@ def exp_phi(z):
     iz = 1.0 / z
     p1 = (ez - 1.0) * iz
     return ez, p1, (p1 - 1.0) * iz
+
+
+@njit(cache=True, inline="always")
+def phi_terms(r2):
+    """The Horner terms of φ₂(z) for |z|² = r2 < 1 (:func:`exp_phi`)."""
+    if r2 > 0.0625:                               # |z| > 0.25
+        return 17
+    if r2 > 2.5e-3:                               # |z| > 0.05
+        return 12
+    if r2 > 2.5e-5:                               # |z| > 5e-3
+        return 8
+    if r2 > 1e-8:                                 # |z| > 1e-4
+        return 5
+    return 3
+
+
+@njit(cache=True, forceinline=True)
+def advance_at_nodes(prop, sgn, y0, t, uc, slope, out):
+    """out[g] ← y(t[g]) from y0 (:func:`advance`) at four times ``t``, ascending, with
+    |λ| t[3] < 1 for every λ of the phase (not dense), coordinate by coordinate: the four
+    Horner chains of φ₂ side by side in one loop, which the compiler can run in vector lanes,
+    where four calls of :func:`advance` ran one after another with a test of |z| each. The
+    chains run for the terms the last node needs; a node that needs fewer has zero
+    coefficients until its own first term (0·z + 0 is 0), so each y(t[g]) is the one
+    :func:`advance` gives, to the bit."""
+    lam, beta, gam = prop[0], prop[1], prop[2]
+    t0, t1, t2, t3 = t[0], t[1], t[2], t[3]
+    for i in range(lam.size):
+        z0, z1, z2, z3 = lam[i] * t0, lam[i] * t1, lam[i] * t2, lam[i] * t3
+        n0 = phi_terms(z0.real * z0.real + z0.imag * z0.imag)
+        n1 = phi_terms(z1.real * z1.real + z1.imag * z1.imag)
+        n2 = phi_terms(z2.real * z2.real + z2.imag * z2.imag)
+        top = phi_terms(z3.real * z3.real + z3.imag * z3.imag)
+        c = _INV_FACT2[top]
+        p0 = complex(c if n0 == top else 0.0)
+        p1 = complex(c if n1 == top else 0.0)
+        p2 = complex(c if n2 == top else 0.0)
+        p3 = complex(c)
+        for m in range(top - 1, -1, -1):
+            c = _INV_FACT2[m]
+            p0 = p0 * z0 + (c if m <= n0 else 0.0)
+            p1 = p1 * z1 + (c if m <= n1 else 0.0)
+            p2 = p2 * z2 + (c if m <= n2 else 0.0)
+            p3 = p3 * z3 + c
+        q0, q1, q2, q3 = 1.0 + z0 * p0, 1.0 + z1 * p1, 1.0 + z2 * p2, 1.0 + z3 * p3
+        b, g, y = beta[i], gam[i], y0[i]
+        out[0, i] = (1.0 + z0 * q0) * y + b * (uc * t0 * q0 + slope * t0 * t0 * p0) + sgn * g * t0 * q0
+        out[1, i] = (1.0 + z1 * q1) * y + b * (uc * t1 * q1 + slope * t1 * t1 * p1) + sgn * g * t1 * q1
+        out[2, i] = (1.0 + z2 * q2) * y + b * (uc * t2 * q2 + slope * t2 * t2 * p2) + sgn * g * t2 * q2
+        out[3, i] = (1.0 + z3 * q3) * y + b * (uc * t3 * q3 + slope * t3 * t3 * p3) + sgn * g * t3 * q3
 
 
 EXPM_TERMS = 18

@@ -97,15 +97,16 @@ class Events(NamedTuple):
 
 
 class Workspace(NamedTuple):
-    """Scratch coordinates of the loop, (m,) complex each (``form`` aside)."""
+    """Scratch coordinates of the loop, (m,) complex each (``form`` and ``nodes`` aside)."""
 
     y: np.ndarray            # the state in the current phase's eigenbasis
     ynew: np.ndarray         # ... at the end of the (sub)step or at its event
-    work: np.ndarray         # scratch of the guard and energy evaluations
+    work: np.ndarray         # scratch of the guard evaluations
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
     flat: np.ndarray         # (2m,) float: y read as [Re y_1, Im y_1, …] (the same memory)
     flat_new: np.ndarray     # (2m,) float: ynew read the same way (the same memory)
     form: np.ndarray         # (2m,) float: scratch of the energy balance's work forms
+    nodes: np.ndarray        # (4, m) complex: the states at the quadrature's nodes
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
 
@@ -223,7 +224,7 @@ def new_workspace(m: int, dense: int = 0, y: np.ndarray | None = None) -> Worksp
     y = np.zeros(m, complex) if y is None else y
     ynew, work, zero = (np.zeros(m, complex) for _ in range(3))
     return Workspace(y, ynew, work, zero, y.view(np.float64), ynew.view(np.float64), np.zeros(2 * m),
-                     np.zeros((3, dense, dense)))
+                     np.zeros((4, m), complex), np.zeros((3, dense, dense)))
 
 
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool,
