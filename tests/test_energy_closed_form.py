@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
-from rockflex.engine.energy import QUADRATURE_ANGLES, energy_quadrature, form_work
+from rockflex.engine.energy import QUADRATURE_ANGLES, energy_quadrature, form_work, impact_loss
 from rockflex.engine.propagation import advance, advance_at_nodes, phi_terms
 from rockflex.engine.records import Propagator
 from rockflex.model.hybrid import OUT_POWER, REST, ROCK
@@ -148,6 +148,25 @@ def test_states_at_the_four_nodes_are_advance_s_bit_for_bit(name, p):
         terms = [[phi_terms(abs(lam * tg) ** 2) for tg in t] for lam in ph.lam[p, :m]]
         mixed += sum(len(set(row)) > 1 for row in terms)
     assert mixed > 0          # some coordinate's nodes did need different numbers of terms
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_impact_loss_is_the_drop_of_kinetic_energy(name):
+    """impact_loss, ½ (ż₋ − ż₊)ᵀ M (ż₋ + ż₊) over the velocities that jump, equals the drop
+    ½ ż₋ᵀ M ż₋ − ½ ż₊ᵀ M ż₊ of the rocking phase's kinetic energy, for a restitution
+    impact (θ̇ alone changes, Eq 21) and a VVEL one (every velocity changes, Eq 18)."""
+    hs = SYSTEMS[name]()
+    M, nk = hs.M, hs.modes + 1
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        x = rng.standard_normal(2 * nk)
+        before = x[nk:].copy()
+        for after in (np.concatenate([[0.7 * before[0]], before[1:]]),
+                      before + rng.standard_normal(nk)):
+            x[nk:] = after
+            drop = 0.5 * before @ M @ before - 0.5 * after @ M @ after
+            loss = impact_loss(M, before, x, nk)
+            assert loss == pytest.approx(drop, rel=1e-12, abs=1e-14 * (before @ M @ before))
 
 
 def test_work_forms_are_not_read_past_their_couplings_at_rest():

@@ -1,6 +1,6 @@
 """The energy balance of a run (compiled): the work of the ground and of damping over a
 (sub)step — a nominal step in closed form (the Step's quadratic forms), any other by Gauss
-quadrature on the exact solution — and the kinetic energy at impacts.
+quadrature on the exact solution — and the kinetic energy that impacts take.
 
 The input power is ``P_in = −ü_g eᵀż`` (``OUT_POWER``), the damping power ``żᵀ C ż``
 with the rocking-phase C's diagonal (the only damping of the modal coordinates); θ̇ has
@@ -17,7 +17,7 @@ from .propagation import advance, advance_at_nodes, dot_re, pivot_term
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
 __all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "node_power", "form_work",
-           "kinetic", "add_work"]
+           "impact_loss", "add_work"]
 
 
 def _gauss(n):
@@ -159,10 +159,19 @@ def add_work(acc, w):
 
 
 @njit(cache=True)
-def kinetic(x, mass, nk):
-    """½ żᵀ M ż of the state x (ż = x[nk:])."""
-    ke = 0.0
+def impact_loss(mass, before, x, nk):
+    """The kinetic energy an impact takes, ½ ż₋ᵀ M ż₋ − ½ ż₊ᵀ M ż₊, from the velocities
+    before (``before``) and after (``x[nk:]``) as ½ (ż₋ − ż₊)ᵀ M (ż₋ + ż₊): from the jump
+    itself, so a small loss is not the difference of two large energies, and one row of M
+    for each velocity that jumps (a restitution impact changes θ̇ alone: O(k), where the two
+    energies were O(k²) each; a podium's full model has tens of thousands of impacts)."""
+    loss = 0.0
     for a in range(nk):
-        for b in range(nk):
-            ke += 0.5 * x[nk + a] * mass[a, b] * x[nk + b]
-    return ke
+        jump = before[a] - x[nk + a]
+        if jump != 0.0:
+            row = mass[a]
+            acc = 0.0
+            for b in range(nk):
+                acc += row[b] * (before[b] + x[nk + b])
+            loss += 0.5 * jump * acc
+    return loss

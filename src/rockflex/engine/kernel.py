@@ -448,7 +448,7 @@ def handle_event(ph, phases, c, inertia, buf, n_ev, mode, g_ev, at_event, t_ev, 
     if g_ev == GUARD_OVERTURN:
         return OK, overturn(c, buf.events, n_ev, te, sgn, x), mode
     to_rest, n_ev = impact(rows[OUT_THETA_DOT], prop, W[ROCK], c, inertia, buf.events, buf.counts, n_ev, te,
-                           ue, sgn, x, ws.y, buf.energy, buf.work)
+                           ue, sgn, x, ws.y, buf.energy, buf.work, ws.form)
     if not to_rest:                                # rocks on about the other pivot
         track_reaction(buf.peaks, -sgn * dot_re_rate(rows[OUT_THETA_DOT], prop, -sgn, ws.y, ue), te,
                        c.lift_accel)

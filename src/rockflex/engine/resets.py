@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from ..model.hybrid import REST, RESTITUTION, ROCK, VVEL
-from .energy import kinetic
+from .energy import impact_loss
 from .events import EV_IMPACT, EV_OVERTURN, EV_REST, EV_UPLIFT, GUARD_UPLIFT_LEFT
 from .propagation import copy_into, dot_re, dot_re_rate, to_modal, to_state
 from .records import COUNT_IMPACTS, COUNT_UPLIFTS, WORK_IMPACT_LOSS, Mode
@@ -75,7 +75,8 @@ def overturn(c, events, n_ev, t, sgn, x):
 
 
 @njit(cache=True)
-def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, x, y, energy, work_done):
+def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, x, y, energy, work_done,
+           before):
     """Impact at time t (ground acceleration ``ue``) while rocking about ``sgn``: counted
     and recorded with the state before the reset, then the impact rule. VVEL (Eq 18):
     ``q̇ += lever θ̇``, ``θ̇ = 0``, rest. Restitution (Eq 21): ``θ̇ ← r θ̇`` about the other
@@ -83,13 +84,14 @@ def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, 
     below ``rest_amplitude`` (the superstructure can hold |θ̇₊| above the velocity
     threshold while pushing θ back at once, and bounces far below the resolution of θ
     would chatter on without end). With the energy balance on (``energy``), the kinetic
-    energy lost goes to ``work_done[WORK_IMPACT_LOSS]`` (two quadratic forms of M, O(k²): a
-    podium's full model has tens of thousands of impacts). Returns (to rest, number of
-    events); when it rocks on, y holds the rocking phase's coordinates of x (θ̇ row
-    ``thd_row`` of the phase ``prop``)."""
+    energy lost goes to ``work_done[WORK_IMPACT_LOSS]`` (:func:`~rockflex.engine.energy.impact_loss`,
+    from the velocities before the reset, kept in the scratch ``before`` (k+1,)). Returns (to
+    rest, number of events); when it rocks on, y holds the rocking phase's coordinates of x
+    (θ̇ row ``thd_row`` of the phase ``prop``)."""
     nk = c.modes + 1
     counts[COUNT_IMPACTS] += 1
-    ke_before = kinetic(x, inertia.mass, nk) if energy else 0.0
+    if energy:
+        copy_into(before, x[nk:])
     thd = x[nk]
     x[0] = 0.0
     n_ev = record_event(events, n_ev, t, EV_IMPACT, sgn, x)
@@ -108,7 +110,7 @@ def impact(thd_row, prop, W_rock, c, inertia, events, counts, n_ev, t, ue, sgn, 
         if to_rest:
             x[nk] = 0.0
     if energy:
-        work_done[WORK_IMPACT_LOSS] += ke_before - kinetic(x, inertia.mass, nk)
+        work_done[WORK_IMPACT_LOSS] += impact_loss(inertia.mass, before, x, nk)
     return to_rest, n_ev
 
 
