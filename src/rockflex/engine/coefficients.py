@@ -74,7 +74,6 @@ def nominal_steps(systems, h: float, energy: bool = True, dampings=None) -> list
     return steps
 
 
-
 def theta_acceleration(phases: Phases, gam):
     """θ̈ in each phase as a functional of the eigen-coordinates y, the ground acceleration
     and the pivot s: ``θ̈ = Re(a·y) + a_g ü_g + s a_s`` with ``a = o∘λ``, ``a_g = Re(o·β)``,
