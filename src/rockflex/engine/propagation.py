@@ -21,9 +21,9 @@ from numba import njit
 
 from ..model.first_order_hold import TINY
 
-__all__ = ["EXPM_TERMS", "exp_phi", "phi_terms", "advance_at_nodes", "matmul_into", "expm", "advance_dense",
-           "advance", "dot_re", "dot_re_rate", "to_state", "to_modal", "fast_step_outputs", "copy_into",
-           "flush_tiny_parts"]
+__all__ = ["EXPM_TERMS", "exp_phi", "phi_terms", "advance_at_nodes", "hold_solution", "matmul_into", "expm",
+           "advance_dense", "advance", "dot_re", "dot_re_rate", "to_state", "to_modal", "fast_step_outputs",
+           "copy_into", "flush_tiny_parts"]
 
 _INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(18)])   # φ₂ = Σ zᵐ/(m+2)!
 
@@ -91,10 +91,17 @@ def advance_at_nodes(prop, sgn, y0, t, uc, slope, out):
             p3 = p3 * z3 + c
         q0, q1, q2, q3 = 1.0 + z0 * p0, 1.0 + z1 * p1, 1.0 + z2 * p2, 1.0 + z3 * p3
         b, g, y = beta[i], gam[i], y0[i]
-        out[0, i] = (1.0 + z0 * q0) * y + b * (uc * t0 * q0 + slope * t0 * t0 * p0) + sgn * g * t0 * q0
-        out[1, i] = (1.0 + z1 * q1) * y + b * (uc * t1 * q1 + slope * t1 * t1 * p1) + sgn * g * t1 * q1
-        out[2, i] = (1.0 + z2 * q2) * y + b * (uc * t2 * q2 + slope * t2 * t2 * p2) + sgn * g * t2 * q2
-        out[3, i] = (1.0 + z3 * q3) * y + b * (uc * t3 * q3 + slope * t3 * t3 * p3) + sgn * g * t3 * q3
+        out[0, i] = hold_solution(1.0 + z0 * q0, q0, p0, y, b, g, t0, uc, slope, sgn)
+        out[1, i] = hold_solution(1.0 + z1 * q1, q1, p1, y, b, g, t1, uc, slope, sgn)
+        out[2, i] = hold_solution(1.0 + z2 * q2, q2, p2, y, b, g, t2, uc, slope, sgn)
+        out[3, i] = hold_solution(1.0 + z3 * q3, q3, p3, y, b, g, t3, uc, slope, sgn)
+
+
+@njit(cache=True, inline="always")
+def hold_solution(ez, p1, p2, y0, beta, gam, tau, uc, slope, sgn):
+    """One coordinate's y(τ) from y0 by its ``e^{λτ}, φ₁(λτ), φ₂(λτ)`` (the module
+    docstring's formula), for :func:`advance` and :func:`advance_at_nodes` alike."""
+    return ez * y0 + beta * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam * tau * p1
 
 
 EXPM_TERMS = 18
@@ -171,7 +178,7 @@ def advance(prop, sgn, y0, tau, uc, slope, out):
         return
     for i in range(lam.size):
         ez, p1, p2 = exp_phi(lam[i] * tau)
-        out[i] = ez * y0[i] + beta[i] * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam[i] * tau * p1
+        out[i] = hold_solution(ez, p1, p2, y0[i], beta[i], gam[i], tau, uc, slope, sgn)
 
 
 @njit(cache=True)

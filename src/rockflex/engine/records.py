@@ -105,7 +105,8 @@ class Workspace(NamedTuple):
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
     flat: np.ndarray         # (2m,) float: y read as [Re y_1, Im y_1, …] (the same memory)
     flat_new: np.ndarray     # (2m,) float: ynew read the same way (the same memory)
-    form: np.ndarray         # (2m,) float: scratch of the energy balance's work forms
+    form: np.ndarray         # (2m,) float: scratch of the energy balance (the work forms, the velocities
+    #                          at a quadrature node, an impact's velocities before it)
     nodes: np.ndarray        # (4, m) complex: the states at the quadrature's nodes
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
