@@ -6,7 +6,15 @@ from scipy.integrate import solve_ivp
 
 import rockflex as rf
 from rockflex.engine.energy import QUADRATURE_ANGLES, energy_quadrature, form_work, impact_loss
-from rockflex.engine.propagation import advance, advance_at_nodes, phi_terms
+from rockflex.engine.propagation import (
+    PHI_LENGTHS,
+    SERIES_SIZE,
+    advance,
+    advance_at_nodes,
+    exp_phi,
+    hold_solution,
+    phi_terms,
+)
 from rockflex.engine.records import Propagator
 from rockflex.model.hybrid import OUT_POWER, REST, ROCK
 from rockflex.simulate import step_coefficients
@@ -204,3 +212,39 @@ def test_runs_balance_energy_to_1e_9(make, record, model):
     assert r.energy_balance_error < 1e-9, r.energy
     # the gross input work is the step-wise |∫ P_in|: at least |W_in|
     assert r.energy["gross_input_work"] >= abs(r.energy["input_work"])
+
+
+@pytest.mark.parametrize("name", ["foundation-full", "stiff-tall"])
+@pytest.mark.parametrize("p", [REST, ROCK])
+def test_advance_by_series_is_exp_phi_s_bit_for_bit(name, p):
+    """advance of a phase of SERIES_SIZE coordinates or more (φ₂'s series of one constant
+    length for every coordinate, the shorter ones padded with zeros) gives each coordinate the
+    number exp_phi's own series gives, to the bit, at times that take every series length and,
+    beyond |λ|τ = 1, the fallback to eᶻ."""
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
+        pytest.skip("a dense phase advances by its expm")
+    m = ph.sizes[p]
+    assert m >= SERIES_SIZE
+    lam, beta = ph.lam[p, :m], ph.beta[p, :m]
+    gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
+    prop = Propagator(lam, beta, gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
+    lam_max = np.abs(lam).max()
+    rng = np.random.default_rng(31 + p)
+    lengths, fallback = set(), 0
+    for angle in np.geomspace(1e-6, 3.0, 40):                 # |λ|_max τ
+        tau = angle / lam_max
+        y0 = rng.standard_normal(m) + 1j * rng.standard_normal(m)
+        uc, slope, s = rng.standard_normal() * 3.0, rng.standard_normal() * 300.0, 1.0 if p == ROCK else 0.0
+        out = np.zeros(m, complex)
+        advance(prop, s, y0, tau, uc, slope, out)
+        ref = np.array([hold_solution(*exp_phi(lam[i] * tau), y0[i], beta[i], gam[i], tau, uc, slope, s)
+                        for i in range(m)])
+        assert np.array_equal(out.view(np.float64), ref.view(np.float64)), angle
+        r2 = max(abs(z) ** 2 for z in lam * tau)
+        if r2 < 1.0:
+            lengths.add(phi_terms(r2))
+        else:
+            fallback += 1
+    assert lengths == set(PHI_LENGTHS) and fallback > 0

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .propagation import advance, advance_at_nodes, dot_re, pivot_term
+from .propagation import SERIES_SIZE, advance, advance_at_nodes, dot_re, pivot_term
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
 __all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "node_power", "form_work",
@@ -54,7 +54,7 @@ def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp,
         nodes, weights = GAUSS_4
         t = (0.0 + 0.5 * tau * (1.0 + nodes[0]), 0.0 + 0.5 * tau * (1.0 + nodes[1]),
              0.0 + 0.5 * tau * (1.0 + nodes[2]), 0.0 + 0.5 * tau * (1.0 + nodes[3]))
-        if prop[3].shape[0] > 0:                       # a dense phase
+        if prop[3].shape[0] > 0 or prop[0].size >= SERIES_SIZE:   # dense, or advance by its series
             for g in range(4):
                 advance(prop, sgn, y0, t[g], uc, slope, work[g])
         else:

@@ -21,9 +21,10 @@ from numba import njit
 
 from ..model.first_order_hold import TINY
 
-__all__ = ["EXPM_TERMS", "exp_phi", "phi_terms", "advance_at_nodes", "hold_solution", "matmul_into", "expm",
-           "advance_dense", "advance", "dot_re", "dot_re_rate", "to_state", "to_modal", "fast_step_outputs",
-           "copy_into", "flush_tiny_parts"]
+__all__ = ["EXPM_TERMS", "PHI_LENGTHS", "SERIES_SIZE", "exp_phi", "phi_terms", "largest_angle2",
+           "advance_by_series", "advance_at_nodes", "hold_solution", "matmul_into", "expm", "advance_dense",
+           "advance", "dot_re", "dot_re_rate", "to_state", "to_modal", "fast_step_outputs", "copy_into",
+           "flush_tiny_parts"]
 
 _INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(18)])   # φ₂ = Σ zᵐ/(m+2)!
 
@@ -59,6 +60,50 @@ def phi_terms(r2):
     if r2 > 1e-8:                                 # |z| > 1e-4
         return 5
     return 3
+
+
+PHI_LENGTHS = (3, 5, 8, 12, 17)
+"""The numbers of Horner terms :func:`phi_terms` picks. :func:`advance_by_series` is compiled
+once for each, as a loop of that constant length over every coordinate: the compiler unrolls
+it and the coordinates' chains of products overlap, where a loop whose length is known only
+at run time (and a call of ``np.exp`` in the same loop) ran them one after another — 2.0–2.3×
+slower for the 12 coordinates of the 10-story model's rocking phase."""
+
+
+def _series_at(terms):
+    """:func:`advance`'s coordinates for a time at which the longest series has ``terms``
+    terms, each coordinate's own shorter one padded with zero coefficients until its first
+    term (0·z + 0 is 0): the numbers of :func:`exp_phi`, to the bit."""
+    @njit(inline="always")
+    def series(lam, beta, gam, sgn, y0, tau, uc, slope, out):
+        for i in range(lam.size):
+            z = lam[i] * tau
+            n = phi_terms(z.real * z.real + z.imag * z.imag)
+            p2 = complex(_INV_FACT2[terms] if n == terms else 0.0)
+            for m in range(terms - 1, -1, -1):
+                p2 = p2 * z + (_INV_FACT2[m] if m <= n else 0.0)
+            p1 = 1.0 + z * p2
+            out[i] = hold_solution(1.0 + z * p1, p1, p2, y0[i], beta[i], gam[i], tau, uc, slope, sgn)
+    return series
+
+
+_at_3, _at_5, _at_8, _at_12, _at_17 = (_series_at(n) for n in PHI_LENGTHS)
+
+SERIES_SIZE = 8
+"""The fewest coordinates for which :func:`advance` takes :func:`advance_by_series`. A phase
+with fewer (the surrogate's three) runs each coordinate's own series, shorter for its slow
+coordinates than the fastest one's; padded to the fastest one's, the surrogate's `advance`
+was 15 % slower."""
+
+
+@njit(cache=True, inline="always")
+def largest_angle2(lam, tau):
+    """max |λ τ|² over the phase's eigenvalues (as :func:`exp_phi` computes each |z|²)."""
+    r2 = 0.0
+    for i in range(lam.size):
+        z = lam[i] * tau
+        r2 = max(r2, z.real * z.real + z.imag * z.imag)
+    return r2
 
 
 @njit(cache=True, forceinline=True)
@@ -171,14 +216,40 @@ def advance_dense(Z, scratch, sgn, y0, tau, uc, slope, out):
 @njit(cache=True, forceinline=True)
 def advance(prop, sgn, y0, tau, uc, slope, out):
     """out ← y(τ) from y0 by the phase's :class:`~rockflex.engine.records.Propagator`
-    (see the module docstring); a dense phase by :func:`advance_dense`."""
+    (see the module docstring); a dense phase by :func:`advance_dense`, one of at least
+    :data:`SERIES_SIZE` coordinates by :func:`advance_by_series` where it can, else each
+    coordinate by :func:`exp_phi`."""
     lam, beta, gam, Z, scratch = prop
     if Z.shape[0] > 0:
         advance_dense(Z, scratch, sgn, y0, tau, uc, slope, out)
         return
+    if lam.size >= SERIES_SIZE and advance_by_series(lam, beta, gam, sgn, y0, tau, uc, slope, out):
+        return
     for i in range(lam.size):
         ez, p1, p2 = exp_phi(lam[i] * tau)
         out[i] = hold_solution(ez, p1, p2, y0[i], beta[i], gam[i], tau, uc, slope, sgn)
+
+
+@njit(cache=True)
+def advance_by_series(lam, beta, gam, sgn, y0, tau, uc, slope, out):
+    """:func:`advance` (the same numbers, to the bit) by φ₂'s series of one constant length
+    for every coordinate (:data:`PHI_LENGTHS`, :func:`_series_at`) when every |λτ| < 1;
+    False, ``out`` untouched, where some coordinate takes eᶻ itself (:func:`exp_phi`)."""
+    r2 = largest_angle2(lam, tau)
+    if r2 >= 1.0:
+        return False
+    terms = phi_terms(r2)
+    if terms == 17:
+        _at_17(lam, beta, gam, sgn, y0, tau, uc, slope, out)
+    elif terms == 12:
+        _at_12(lam, beta, gam, sgn, y0, tau, uc, slope, out)
+    elif terms == 8:
+        _at_8(lam, beta, gam, sgn, y0, tau, uc, slope, out)
+    elif terms == 5:
+        _at_5(lam, beta, gam, sgn, y0, tau, uc, slope, out)
+    else:
+        _at_3(lam, beta, gam, sgn, y0, tau, uc, slope, out)
+    return True
 
 
 @njit(cache=True)
