@@ -43,7 +43,9 @@ def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp,
     column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|; ``work`` (4, m)
     complex and ``v`` (k+1,) scratch): 4 nodes where the fastest product of two coordinates
     turns by at most :data:`QUADRATURE_ANGLES` [0] radians, the states at all four by one
-    :func:`~rockflex.engine.propagation.advance_at_nodes` (but in a dense phase), else 8 on
+    :func:`~rockflex.engine.propagation.advance_at_nodes` (but in a dense phase, and in one of
+    :data:`~rockflex.engine.propagation.SERIES_SIZE` coordinates or more, whose ``advance``
+    by its series is faster node by node), else 8 on
     each panel of at most [1] radians, one :func:`~rockflex.engine.propagation.advance` each.
     The nodes' times are computed as for a single panel, so the numbers are the same as one
     ``advance`` a node would give."""

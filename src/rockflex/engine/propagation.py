@@ -92,8 +92,9 @@ _at_3, _at_5, _at_8, _at_12, _at_17 = (_series_at(n) for n in PHI_LENGTHS)
 SERIES_SIZE = 8
 """The fewest coordinates for which :func:`advance` takes :func:`advance_by_series`. A phase
 with fewer (the surrogate's three) runs each coordinate's own series, shorter for its slow
-coordinates than the fastest one's; padded to the fastest one's, the surrogate's `advance`
-was 15 % slower."""
+coordinates than the fastest one's: padded to the fastest one's, the surrogate's ``advance``
+was 15 % slower. The series' code beside its loop still costs it about 10 ns an ``advance``
+(4–11 % of the podium surrogate's run under 3,000 s of noise, benchmarks/RESULTS-engine.md)."""
 
 
 @njit(cache=True, inline="always")
