@@ -2,6 +2,7 @@
 independent integration of the physical state, and whole runs balanced to 1e-9."""
 import numpy as np
 import pytest
+from numba import njit
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
@@ -31,6 +32,21 @@ SYSTEMS = {
     "podium-surrogate": lambda: rf.HybridSystem(rf.load_system("section4-podium"), 1),
     "stiff-tall": lambda: rf.HybridSystem(stiff_tall_foundation(), 25),
 }
+
+
+@njit
+def form_work_rocking(hold, Q, coupled, z, v, u0, u1, s):
+    """form_work as the kernel calls it in the rocking phase: ``pivoted`` a constant of the
+    compiled code. Called from Python with a bool, form_work compiles an overload for a bool
+    that the kernel, compiled later in the same process, then picks over its own: a numba
+    cache compiled by this test ran the surrogate's default call 2.8× slower."""
+    return form_work(hold, Q, coupled, z, v, u0, u1, s, True)
+
+
+@njit
+def form_work_at_rest(hold, Q, coupled, z, v, u0, u1, s):
+    """form_work as the kernel calls it at rest (see :func:`form_work_rocking`)."""
+    return form_work(hold, Q, coupled, z, v, u0, u1, s, False)
 
 
 def reference_work(hs, p, x0, u0, u1, s, h):
@@ -75,11 +91,12 @@ def test_nominal_step_work_forms_equal_an_independent_integration(name, p):
         u0, u1 = rng.standard_normal(2) * 3.0
         s = 1.0 if p == ROCK else 0.0
         z = y0.view(np.float64)[:2 * ph.sizes[p]]
-        w_in, w_d, w_abs = form_work(step.hold[p], step.damping[p], step.coupled[p], z, np.zeros(z.size),
-                                     u0, u1, s, p == ROCK)
+        work = form_work_rocking if p == ROCK else form_work_at_rest
+        w_in, w_d, w_abs = work(step.hold[p], step.damping[p], step.coupled[p], z, np.zeros(z.size), u0, u1,
+                                s)
         if p == REST:                               # the rest phase's s terms, left out, are zero
-            assert (w_in, w_d, w_abs) == form_work(step.hold[p], step.damping[p], step.coupled[p], z,
-                                                   np.zeros(z.size), u0, u1, s, True)
+            assert (w_in, w_d, w_abs) == form_work_rocking(step.hold[p], step.damping[p], step.coupled[p], z,
+                                                           np.zeros(z.size), u0, u1, s)
         ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, h)
         assert w_in == pytest.approx(ref_in, rel=1e-9, abs=1e-12 * abs(ref_d))
         assert w_d == pytest.approx(ref_d, rel=1e-9)
