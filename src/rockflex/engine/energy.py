@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .propagation import SERIES_SIZE, advance, advance_at_nodes, dot_re, pivot_term
+from .propagation import advance, advance_at_nodes, dot_re, pivot_term
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
 __all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "node_power", "form_work",
@@ -43,12 +43,10 @@ def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp,
     column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|; ``work`` (4, m)
     complex and ``v`` (k+1,) scratch): 4 nodes where the fastest product of two coordinates
     turns by at most :data:`QUADRATURE_ANGLES` [0] radians, the states at all four by one
-    :func:`~rockflex.engine.propagation.advance_at_nodes` (but in a dense phase, and in one of
-    :data:`~rockflex.engine.propagation.SERIES_SIZE` coordinates or more, whose ``advance``
-    by its series is faster node by node), else 8 on
-    each panel of at most [1] radians, one :func:`~rockflex.engine.propagation.advance` each.
-    The nodes' times are computed as for a single panel, so the numbers are the same as one
-    ``advance`` a node would give."""
+    :func:`~rockflex.engine.propagation.advance_at_nodes`, else 8 on each panel of at most
+    [1] radians, one :func:`~rockflex.engine.propagation.advance` each. The nodes' times are
+    computed as for a single panel, so the numbers are the same as one ``advance`` a node
+    would give."""
     angle = 2.0 * lam_max * tau
     w_in = 0.0
     w_d = 0.0
@@ -56,11 +54,7 @@ def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp,
         nodes, weights = GAUSS_4
         t = (0.0 + 0.5 * tau * (1.0 + nodes[0]), 0.0 + 0.5 * tau * (1.0 + nodes[1]),
              0.0 + 0.5 * tau * (1.0 + nodes[2]), 0.0 + 0.5 * tau * (1.0 + nodes[3]))
-        if prop[3].shape[0] > 0 or prop[0].size >= SERIES_SIZE:   # dense, or advance by its series
-            for g in range(4):
-                advance(prop, sgn, y0, t[g], uc, slope, work[g])
-        else:
-            advance_at_nodes(prop, sgn, y0, t, uc, slope, work)
+        advance_at_nodes(prop, sgn, y0, t, uc, slope, work)
         for g in range(4):
             p_in, p_d = node_power(power_row, V_columns, damp, work[g], v)
             w_in -= 0.5 * tau * weights[g] * (uc + slope * t[g]) * p_in

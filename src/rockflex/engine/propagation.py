@@ -110,13 +110,18 @@ def largest_angle2(lam, tau):
 @njit(cache=True, forceinline=True)
 def advance_at_nodes(prop, sgn, y0, t, uc, slope, out):
     """out[g] ← y(t[g]) from y0 (:func:`advance`) at four times ``t``, ascending, with
-    |λ| t[3] < 1 for every λ of the phase (not dense), coordinate by coordinate: the four
-    Horner chains of φ₂ side by side in one loop, which the compiler can run in vector lanes,
-    where four calls of :func:`advance` ran one after another with a test of |z| each. The
-    chains run for the terms the last node needs; a node that needs fewer has zero
-    coefficients until its own first term (0·z + 0 is 0), so each y(t[g]) is the one
-    :func:`advance` gives, to the bit."""
-    lam, beta, gam = prop[0], prop[1], prop[2]
+    |λ| t[3] < 1 for every λ of the phase, coordinate by coordinate: the four Horner chains
+    of φ₂ side by side in one loop, which the compiler can run in vector lanes, where four
+    calls of :func:`advance` ran one after another with a test of |z| each. The chains run
+    for the terms the last node needs; a node that needs fewer has zero coefficients until
+    its own first term (0·z + 0 is 0), so each y(t[g]) is the one :func:`advance` gives, to
+    the bit. A dense phase, and one of :data:`SERIES_SIZE` coordinates or more (whose
+    :func:`advance_by_series` is faster node by node), call :func:`advance` at each node."""
+    lam, beta, gam, Z = prop[0], prop[1], prop[2], prop[3]
+    if Z.shape[0] > 0 or lam.size >= SERIES_SIZE:
+        for g in range(4):
+            advance(prop, sgn, y0, t[g], uc, slope, out[g])
+        return
     t0, t1, t2, t3 = t[0], t[1], t[2], t[3]
     for i in range(lam.size):
         z0, z1, z2, z3 = lam[i] * t0, lam[i] * t1, lam[i] * t2, lam[i] * t3
