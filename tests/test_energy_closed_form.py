@@ -6,7 +6,7 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
-from rockflex.engine.energy import QUADRATURE_ANGLES, energy_quadrature, form_work, impact_loss
+from rockflex.engine.energy import QUADRATURE_ANGLES, block_work, energy_quadrature, impact_loss
 from rockflex.engine.propagation import (
     PHI_LENGTHS,
     SERIES_SIZE,
@@ -16,7 +16,7 @@ from rockflex.engine.propagation import (
     hold_solution,
     phi_terms,
 )
-from rockflex.engine.records import Propagator
+from rockflex.engine.records import STEP_BLOCK, Propagator
 from rockflex.model.hybrid import OUT_POWER, REST, ROCK
 from rockflex.simulate import step_coefficients
 
@@ -35,18 +35,31 @@ SYSTEMS = {
 
 
 @njit
-def form_work_rocking(hold, Q, coupled, z, v, u0, u1, s):
-    """form_work as the kernel calls it in the rocking phase: ``pivoted`` a constant of the
-    compiled code. Called from Python with a bool, form_work compiles an overload for a bool
+def block_work_rocking(hold, Q, coupled, block_z, block_u, forms, nb, n, s, acc):
+    """block_work as the kernel calls it in the rocking phase: ``pivoted`` a constant of the
+    compiled code. Called from Python with a bool, it would compile an overload for a bool
     that the kernel, compiled later in the same process, then picks over its own: a numba
     cache compiled by this test ran the surrogate's default call 2.8× slower."""
-    return form_work(hold, Q, coupled, z, v, u0, u1, s, True)
+    block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, s, True, acc)
 
 
 @njit
-def form_work_at_rest(hold, Q, coupled, z, v, u0, u1, s):
-    """form_work as the kernel calls it at rest (see :func:`form_work_rocking`)."""
-    return form_work(hold, Q, coupled, z, v, u0, u1, s, False)
+def block_work_at_rest(hold, Q, coupled, block_z, block_u, forms, nb, n, s, acc):
+    """block_work as the kernel calls it at rest (see :func:`block_work_rocking`)."""
+    block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, s, False, acc)
+
+
+def steps_work(work, step, p, zs, us, s, acc=None):
+    """The work (input, damping, gross) of the nominal steps from the states ``zs`` (one row
+    each, read as floats) under the inputs ``us`` (rows u_0, u_1), as one block, added to
+    ``acc`` (zeros by default)."""
+    n, nb = zs.shape[1], zs.shape[0]
+    block_z, block_u = np.zeros((n, STEP_BLOCK)), np.zeros((2, STEP_BLOCK))
+    block_z[:, :nb], block_u[:, :nb] = zs.T, np.asarray(us).T
+    acc = np.zeros(4) if acc is None else acc
+    work(step.hold[p], step.damping[p], step.coupled[p], block_z, block_u, np.zeros((3 + n, STEP_BLOCK)), nb, n,
+         s, acc)
+    return acc
 
 
 def reference_work(hs, p, x0, u0, u1, s, h):
@@ -91,17 +104,41 @@ def test_nominal_step_work_forms_equal_an_independent_integration(name, p):
         u0, u1 = rng.standard_normal(2) * 3.0
         s = 1.0 if p == ROCK else 0.0
         z = y0.view(np.float64)[:2 * ph.sizes[p]]
-        work = form_work_rocking if p == ROCK else form_work_at_rest
-        w_in, w_d, w_abs = work(step.hold[p], step.damping[p], step.coupled[p], z, np.zeros(z.size), u0, u1,
-                                s)
+        work = block_work_rocking if p == ROCK else block_work_at_rest
+        w_in, w_d, w_abs = steps_work(work, step, p, z[None, :], [(u0, u1)], s)[:3]
         if p == REST:                               # the rest phase's s terms, left out, are zero
-            assert (w_in, w_d, w_abs) == form_work_rocking(step.hold[p], step.damping[p], step.coupled[p], z,
-                                                           np.zeros(z.size), u0, u1, s)
+            assert (w_in, w_d, w_abs) == tuple(steps_work(block_work_rocking, step, p, z[None, :], [(u0, u1)],
+                                                          s)[:3])
         ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, h)
         assert w_in == pytest.approx(ref_in, rel=1e-9, abs=1e-12 * abs(ref_d))
         assert w_d == pytest.approx(ref_d, rel=1e-9)
         assert w_abs == abs(w_in)
         assert w_d > 0.0
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("p", [REST, ROCK])
+def test_a_block_of_steps_is_its_steps_one_by_one_bit_for_bit(name, p):
+    """block_work on a whole block (the kernel's case) and on part of one gives the sums of
+    its steps taken one block of one step each, in order, to the bit: each step's forms run
+    across the block's lanes in the order of a step alone."""
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    step = step_coefficients(hs, 0.01, True)
+    n = 2 * ph.sizes[p]
+    work = block_work_rocking if p == ROCK else block_work_at_rest
+    rng = np.random.default_rng(3 + p)
+    s = -1.0 if p == ROCK else 0.0
+    for nb in (STEP_BLOCK, 13):
+        zs = rng.standard_normal((nb, n)) * 1e-3
+        us = rng.standard_normal((nb, 2)) * 3.0
+        start = rng.standard_normal(4) * 1e3
+        block = steps_work(work, step, p, zs, us, s, start.copy())
+        one_by_one = start.copy()
+        for k in range(nb):
+            steps_work(work, step, p, zs[k:k + 1], us[k:k + 1], s, one_by_one)
+        assert np.array_equal(block, one_by_one)
+        assert not np.array_equal(block[:3], start[:3])
 
 
 @pytest.mark.parametrize("name", SYSTEMS)

@@ -16,7 +16,7 @@ from numba import njit
 from .propagation import advance, advance_at_nodes, dot_re, pivot_term
 from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
-__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "node_power", "form_work",
+__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "node_power", "block_work",
            "impact_loss", "add_work"]
 
 
@@ -96,54 +96,79 @@ def node_power(power_row, V_columns, damp, y, v):
     return dot_re(power_row, y), pd
 
 
-@njit(cache=True, forceinline=True)
-def form_work(hold, Q, coupled, z, v, u0, u1, sgn, pivoted):
-    """∫ input power, ∫ damping power and |∫ input power| over one nominal step, in closed
-    form: the Step's forms of ``[z, u_0, u_1, s]``, ``z = [Re y_1, Im y_1, …]`` the phase's
-    live coordinates at the step's start (the complex y read as floats;
-    :func:`~rockflex.engine.coefficients.work_forms`); ``v`` scratch of z's size.
+@njit(cache=True)
+def block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, sgn, pivoted, acc):
+    """acc[WORK_INPUT, WORK_DAMPING, WORK_GROSS] += the work of ``nb`` nominal steps, in
+    their order, in closed form: the Step's forms of ``[z, u_0, u_1, s]``
+    (:func:`~rockflex.engine.coefficients.work_forms`), step k's ``z = [Re y_1, Im y_1, …]``
+    (its phase's n live coordinates at its start, the complex y read as floats) in column k
+    of ``block_z`` and its ``u_0, u_1`` in column k of ``block_u``; ``forms`` (3 + n,
+    :data:`~rockflex.engine.records.STEP_BLOCK`) scratch.
 
-    The damping work is ``zᵀQ_zz z + 2 zᵀQ_zu u + uᵀQ_uu u``. An uncoupled phase (rest: its
-    modes' velocities are independent) reads Q_zz in its 2×2 diagonal blocks, O(m); a coupled one
-    forms ``v = Q_zz z + 2 Q_zu u`` column by column (each column an independent multiply-add
-    over the rows, which the compiler vectorizes), O(m²), then ``z·v``. ``pivoted`` (a
-    constant where it is inlined): False at rest, whose forms' s entries are zero — each
-    s term is then −0.0, which the compiler drops (x + −0.0 is x): a third of the rest
-    phase's loads and products."""
-    n = z.size
+    A step's input work is ``u_0 p_0 + u_1 p_1`` with ``p = H [z, u, s]`` and its damping
+    work ``zᵀQ_zz z + 2 zᵀQ_zu u + uᵀQ_uu u``. An uncoupled phase (rest: its modes'
+    velocities are independent) reads Q_zz in its 2×2 diagonal blocks, O(m); a coupled one
+    forms ``v = Q_zz z + 2 Q_zu u`` column by column, O(m²), then ``z·v``. Every loop over
+    the steps is innermost (the vector lanes); each step's sums run over its coordinates in
+    the same order as for one step alone, so each step's numbers are those of the block of
+    that step alone, to the bit. ``pivoted`` (a constant where it is inlined): False at
+    rest, whose forms' s entries are zero — each s term is then −0.0, which the compiler
+    drops (x + −0.0 is x): a third of the rest phase's loads and products."""
     f = hold.shape[1] - 3
-    p0 = hold[0, f] * u0 + hold[0, f + 1] * u1 + pivot_term(hold[0, f + 2], sgn, pivoted)
-    p1 = hold[1, f] * u0 + hold[1, f + 1] * u1 + pivot_term(hold[1, f + 2], sgn, pivoted)
-    Qf0, Qf1, Qf2 = Q[f], Q[f + 1], Q[f + 2]
-    w_d = (Qf0[f] * u0 + 2.0 * (Qf0[f + 1] * u1 + pivot_term(Qf0[f + 2], sgn, pivoted))) * u0
-    w_d += (Qf1[f + 1] * u1 + 2.0 * pivot_term(Qf1[f + 2], sgn, pivoted)) * u1 \
-        + pivot_term(pivot_term(Qf2[f + 2], sgn, pivoted), sgn, pivoted)
+    p0, p1, wd = forms[0], forms[1], forms[2]
+    U0, U1 = block_u[0], block_u[1]
     h0, h1 = hold[0], hold[1]
+    Qf0, Qf1, Qf2 = Q[f], Q[f + 1], Q[f + 2]
+    a0, b0, c0 = hold[0, f], hold[0, f + 1], pivot_term(hold[0, f + 2], sgn, pivoted)
+    a1, b1, c1 = hold[1, f], hold[1, f + 1], pivot_term(hold[1, f + 2], sgn, pivoted)
+    q00, q01, q02 = Qf0[f], Qf0[f + 1], pivot_term(Qf0[f + 2], sgn, pivoted)
+    q11, q12 = Qf1[f + 1], pivot_term(Qf1[f + 2], sgn, pivoted)
+    q22 = pivot_term(pivot_term(Qf2[f + 2], sgn, pivoted), sgn, pivoted)
+    for k in range(nb):                                # the u-only terms
+        u0, u1 = U0[k], U1[k]
+        p0[k] = a0 * u0 + b0 * u1 + c0
+        p1[k] = a1 * u0 + b1 * u1 + c1
+        w = (q00 * u0 + 2.0 * (q01 * u1 + q02)) * u0
+        wd[k] = w + ((q11 * u1 + 2.0 * q12) * u1 + q22)
     if coupled:
         for r in range(n):
-            v[r] = 2.0 * (Qf0[r] * u0 + Qf1[r] * u1 + pivot_term(Qf2[r], sgn, pivoted))
+            fr0, fr1, fr2 = Qf0[r], Qf1[r], pivot_term(Qf2[r], sgn, pivoted)
+            v = forms[3 + r]
+            for k in range(nb):
+                v[k] = 2.0 * (fr0 * U0[k] + fr1 * U1[k] + fr2)
         for c in range(n):
-            zc = z[c]
-            col = Q[c]
+            zc, col = block_z[c], Q[c]
             for r in range(n):
-                v[r] += col[r] * zc
+                q, v = col[r], forms[3 + r]
+                for k in range(nb):
+                    v[k] += q * zc[k]
         for r in range(n):
-            zr = z[r]
-            w_d += zr * v[r]
-            p0 += h0[r] * zr
-            p1 += h1[r] * zr
+            zr, v, g0, g1 = block_z[r], forms[3 + r], h0[r], h1[r]
+            for k in range(nb):
+                wd[k] += zr[k] * v[k]
+                p0[k] += g0 * zr[k]
+                p1[k] += g1 * zr[k]
     else:
         for j in range(n >> 1):
             a, b = 2 * j, 2 * j + 1
-            x, y = z[a], z[b]
-            qa, qb = Q[a], Q[b]
-            sa, sb = pivot_term(Qf2[a], sgn, pivoted), pivot_term(Qf2[b], sgn, pivoted)
-            w_d += (x * (qa[a] * x + 2.0 * (qa[b] * y + Qf0[a] * u0 + Qf1[a] * u1 + sa))
-                    + y * (qb[b] * y + 2.0 * (Qf0[b] * u0 + Qf1[b] * u1 + sb)))
-            p0 += h0[a] * x + h0[b] * y
-            p1 += h1[a] * x + h1[b] * y
-    w_in = u0 * p0 + u1 * p1
-    return w_in, w_d, abs(w_in)
+            qaa, qab, qbb = Q[a, a], Q[a, b], Q[b, b]
+            fa0, fa1, fa2 = Qf0[a], Qf1[a], pivot_term(Qf2[a], sgn, pivoted)
+            fb0, fb1, fb2 = Qf0[b], Qf1[b], pivot_term(Qf2[b], sgn, pivoted)
+            ga0, gb0, ga1, gb1 = h0[a], h0[b], h1[a], h1[b]
+            za, zb = block_z[a], block_z[b]
+            for k in range(nb):
+                x, y, u0, u1 = za[k], zb[k], U0[k], U1[k]
+                wd[k] += (x * (qaa * x + 2.0 * (qab * y + fa0 * u0 + fa1 * u1 + fa2))
+                          + y * (qbb * y + 2.0 * (fb0 * u0 + fb1 * u1 + fb2)))
+                p0[k] += ga0 * x + gb0 * y
+                p1[k] += ga1 * x + gb1 * y
+    w_in, w_d, w_gross = acc[WORK_INPUT], acc[WORK_DAMPING], acc[WORK_GROSS]
+    for k in range(nb):                                # the sums, step by step in order
+        w = U0[k] * p0[k] + U1[k] * p1[k]
+        w_in += w
+        w_d += wd[k]
+        w_gross += abs(w)
+    acc[WORK_INPUT], acc[WORK_DAMPING], acc[WORK_GROSS] = w_in, w_d, w_gross
 
 
 @njit(cache=True, forceinline=True)

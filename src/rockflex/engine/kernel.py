@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from ..model.hybrid import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, REST, ROCK
-from .energy import add_work, energy_quadrature, form_work
+from .energy import add_work, block_work, energy_quadrature
 from .events import EVENTS_FULL, GUARD_IMPACT, GUARD_OVERTURN, GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT, OK
 from .guards import bounce_return, first_crossing, guard, hermite_may_cross
 from .propagation import (
@@ -59,6 +59,7 @@ from .records import (
     PEAK_ROOF,
     PEAK_SHEAR,
     PEAK_THETA,
+    STEP_BLOCK,
     EnergyView,
     Mode,
     NominalView,
@@ -69,9 +70,9 @@ from .records import (
 from .resets import come_to_rest, impact, lift_off, overturn, undo_uplift, uplift_pivot
 
 __all__ = ["run", "run_from", "phase_views", "is_nominal", "fast_run", "fast_step", "fast_rest_outputs",
-           "fast_rock_outputs", "next_event", "next_uplift", "next_rocking_event", "finish_substep",
-           "handle_event", "update_peaks", "track_reaction", "pivot_acceleration", "record_sample",
-           "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
+           "fast_rock_outputs", "add_block_work", "next_event", "next_uplift", "next_rocking_event",
+           "finish_substep", "handle_event", "update_peaks", "track_reaction", "pivot_acceleration",
+           "record_sample", "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
 
 NOMINAL_RTOL = 1e-12
 """A step is nominal when its length is the nominal one to this relative tolerance..."""
@@ -217,10 +218,15 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
     """The loop of :func:`fast_run` for phase p (REST or ROCK) with the energy balance on
     or off, both constants where it is inlined. The state and the next one trade places
     after a step instead of being copied (a copy put a second store and load on the chain
-    from one step to the next); the state is in ``workspace.y`` again on return."""
+    from one step to the next); the state is in ``workspace.y`` again on return. With the
+    energy balance, each step's state and inputs wait in the workspace's block, whose work
+    :func:`~rockflex.engine.energy.block_work` takes when it is full and on return: the
+    phase and the pivot are those of the whole run, and no other work comes between."""
     ws = buf.workspace
     y, flat, flat_new = ws.y, ws.flat, ws.flat_new
+    n = 2 * ph.m
     moved = False                                      # the state is in ws.ynew's memory
+    due = 0                                            # steps in the block whose work is due
     last = time.size - 1
     while j < last:
         u0, u1 = accel[j], accel[j + 1]
@@ -228,9 +234,17 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
         if not is_nominal(h, h0, time[j + 1]):
             break
         taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h,
-                                                         (u1 - u0) / h, p, energy, flat, flat_new)
+                                                         (u1 - u0) / h, p, flat, flat_new)
         if not taken:
             break
+        if energy:
+            for i in range(n):
+                ws.block_z[i, due] = flat[i]
+            ws.block_u[0, due], ws.block_u[1, due] = u0, u1
+            due += 1
+            if due == STEP_BLOCK:
+                add_block_work(ph, ws, due, n, mode.pivot, p, buf.work)
+                due = 0
         flat, flat_new = flat_new, flat
         moved = not moved
         y = ws.ynew if moved else ws.y
@@ -238,9 +252,19 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
         done = record_sample(buf, y, j, mode.pivot, True, th1, roof1, vb1, p, ph, c.lift_accel, time[j + 1],
                              u1)
         j += 1
+    if energy and due > 0:
+        add_block_work(ph, ws, due, n, mode.pivot, p, buf.work)
     if moved:
-        copy_into(ws.flat, flat[:2 * ph.m])
+        copy_into(ws.flat, flat[:n])
     return j, mode, g_prev, r_prev, done
+
+
+@njit(cache=True, forceinline=True)
+def add_block_work(ph, ws, due, n, sgn, p, acc):
+    """The work of the ``due`` steps waiting in the workspace's block, added to ``acc``."""
+    ev = ph.energy
+    block_work(ev.hold, ev.damping, ev.coupled, ws.block_z, ws.block_u, ws.block_forms, due, n, sgn,
+               p == ROCK, acc)
 
 
 @njit(cache=True, forceinline=True)
@@ -267,14 +291,13 @@ def is_nominal(h, h0, t1):
 
 
 @njit(cache=True, forceinline=True)
-def fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, energy, flat, flat_new):
+def fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, flat, flat_new):
     """A whole nominal step by its precomputed coefficients from the state ``flat`` (y read as
-    floats) to ``flat_new``, taken (its work added) when no guard can have fired in it; the
-    caller makes ``flat_new`` the state. Returns (taken,
+    floats) to ``flat_new``, taken when no guard can have fired in it; the caller makes
+    ``flat_new`` the state (and takes its work). Returns (taken,
     Mode, the guarded output and its rate at the end (carried to the next step), θ, roof
     displacement, base shear at the end)."""
-    rows, nv, ev, m = ph.rows, ph.nominal, ph.energy, ph.m
-    ws = buf.workspace
+    rows, nv = ph.rows, ph.nominal
     sgn, armed = mode.pivot, mode.armed
     if p == REST:
         suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(nv, rows, c, armed, sgn, g_prev, r_prev,
@@ -289,9 +312,6 @@ def fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, energy, fla
         return False, mode, g_prev, r_prev, th1, roof1, vb1
     roof1 += ph.ground[OUT_ROOF] * u1 + ph.pivot[OUT_ROOF] * sgn
     vb1 += ph.ground[OUT_SHEAR] * u1 + ph.pivot[OUT_SHEAR] * sgn
-    if energy:
-        add_work(buf.work, form_work(ev.hold, ev.damping, ev.coupled, flat[:2 * m], ws.form, u0, u1, sgn,
-                                     p == ROCK))
     return True, mode, g1, r1, th1, roof1, vb1
 
 

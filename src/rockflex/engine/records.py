@@ -28,9 +28,9 @@ from ..model.hybrid import HybridSystem, Phases
 
 __all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffers", "Propagator",
            "NominalView", "EnergyView", "PhaseView", "Mode", "Outcome", "contact_record", "inertia_record",
-           "dense_size", "new_workspace", "empty_buffers", "PEAK_THETA", "PEAK_ROOF", "PEAK_SHEAR",
-           "COUNT_UPLIFTS", "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING", "WORK_GROSS",
-           "WORK_IMPACT_LOSS"]
+           "dense_size", "STEP_BLOCK", "new_workspace", "empty_buffers", "PEAK_THETA", "PEAK_ROOF",
+           "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING",
+           "WORK_GROSS", "WORK_IMPACT_LOSS"]
 
 # Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants;
 # the least s·θ̈ [rad/s²] over the rocking samples and events (0: at rest the contacts carry the
@@ -96,6 +96,14 @@ class Events(NamedTuple):
     state: np.ndarray        # (cap, n) the state x at each event when the series is kept, else (1, n)
 
 
+STEP_BLOCK = 64
+"""Nominal steps whose work :func:`~rockflex.engine.energy.block_work` takes at once (the
+columns of the workspace's ``block_z``): every step's forms are the same arithmetic on other
+numbers, so the compiler runs them across the block in vector lanes, each step's in the
+order of one step alone — where one step's forms were scalar: without reassociation no sum
+over a step's coordinates can be vectorized."""
+
+
 class Workspace(NamedTuple):
     """Scratch coordinates of the loop, (m,) complex each (``form`` and ``nodes`` aside)."""
 
@@ -105,8 +113,11 @@ class Workspace(NamedTuple):
     zero: np.ndarray         # zeros: the rest phase's pivot weights γ
     flat: np.ndarray         # (2m,) float: y read as [Re y_1, Im y_1, …] (the same memory)
     flat_new: np.ndarray     # (2m,) float: ynew read the same way (the same memory)
-    form: np.ndarray         # (2m,) float: scratch of the energy balance (the work forms, the velocities
-    #                          at a quadrature node, an impact's velocities before it)
+    form: np.ndarray         # (2m,) float: scratch of the energy balance (the velocities at a quadrature
+    #                          node, an impact's velocities before it)
+    block_z: np.ndarray      # (2m, STEP_BLOCK) float: the nominal steps' states (flat) whose work is due
+    block_u: np.ndarray      # (2, STEP_BLOCK) float: ... and their u_0, u_1
+    block_forms: np.ndarray  # (3 + 2m, STEP_BLOCK) float: scratch of their work forms
     nodes: np.ndarray        # (4, m) complex: the states at the quadrature's nodes
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
@@ -225,6 +236,8 @@ def new_workspace(m: int, dense: int = 0, y: np.ndarray | None = None) -> Worksp
     y = np.zeros(m, complex) if y is None else y
     ynew, work, zero = (np.zeros(m, complex) for _ in range(3))
     return Workspace(y, ynew, work, zero, y.view(np.float64), ynew.view(np.float64), np.zeros(2 * m),
+                     np.zeros((2 * m, STEP_BLOCK)), np.zeros((2, STEP_BLOCK)),
+                     np.zeros((3 + 2 * m, STEP_BLOCK)),
                      np.zeros((4, m), complex), np.zeros((3, dense, dense)))
 
 
