@@ -57,8 +57,8 @@ def steps_work(work, step, p, zs, us, s, acc=None):
     block_z, block_u = np.zeros((n, STEP_BLOCK)), np.zeros((2, STEP_BLOCK))
     block_z[:, :nb], block_u[:, :nb] = zs.T, np.asarray(us).T
     acc = np.zeros(4) if acc is None else acc
-    work(step.hold[p], step.damping[p], step.coupled[p], block_z, block_u, np.zeros((3 + n, STEP_BLOCK)), nb, n,
-         s, acc)
+    forms = np.zeros((3 + n, STEP_BLOCK))
+    work(step.hold[p], step.damping[p], step.coupled[p], block_z, block_u, forms, nb, n, s, acc)
     return acc
 
 
