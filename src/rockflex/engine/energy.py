@@ -4,9 +4,10 @@ quadrature on the exact solution — and the kinetic energy that impacts take.
 
 The input power is ``P_in = −ü_g eᵀż`` (``OUT_POWER``), the damping power ``żᵀ C ż``
 with the rocking-phase C's diagonal (the only damping of the modal coordinates); θ̇ has
-no damping, so its term is skipped. Each function returns ``(∫ P_in, ∫ P_d, |∫ P_in|)``;
-the kernel adds them up with :func:`add_work` (the last, summed over the (sub)steps, is the
-gross input work: the scale of the balance).
+no damping, so its term is skipped. :func:`energy_quadrature` returns ``(∫ P_in, ∫ P_d,
+|∫ P_in|)`` over a (sub)step, which the kernel adds up with :func:`add_work`;
+:func:`block_work` adds those of a block of nominal steps itself, in their order (the last,
+summed over the (sub)steps, is the gross input work: the scale of the balance).
 """
 from __future__ import annotations
 
@@ -111,9 +112,10 @@ def block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, sgn, pivoted, a
     forms ``v = Q_zz z + 2 Q_zu u`` column by column, O(m²), then ``z·v``. Every loop over
     the steps is innermost (the vector lanes); each step's sums run over its coordinates in
     the same order as for one step alone, so each step's numbers are those of the block of
-    that step alone, to the bit. ``pivoted`` (a constant where it is inlined): False at
-    rest, whose forms' s entries are zero — each s term is then −0.0, which the compiler
-    drops (x + −0.0 is x): a third of the rest phase's loads and products."""
+    that step alone, to the bit. ``pivoted``: False at rest, whose forms' s entries are
+    zero (each s term is then −0.0, the identity of addition:
+    :func:`~rockflex.engine.propagation.pivot_term`); every coefficient is read once a
+    block, outside the loops over its steps."""
     f = hold.shape[1] - 3
     p0, p1, wd = forms[0], forms[1], forms[2]
     U0, U1 = block_u[0], block_u[1]

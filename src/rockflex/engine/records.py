@@ -117,7 +117,8 @@ class Workspace(NamedTuple):
     #                          node, an impact's velocities before it)
     block_z: np.ndarray      # (2m, STEP_BLOCK) float: the nominal steps' states (flat) whose work is due
     block_u: np.ndarray      # (2, STEP_BLOCK) float: ... and their u_0, u_1
-    block_forms: np.ndarray  # (3 + 2m, STEP_BLOCK) float: scratch of their work forms
+    block_forms: np.ndarray  # (3 + 2m, STEP_BLOCK) float: scratch of their work forms (the block is
+    #                          allocated with energy off too: 8·64·(5 + 4m) bytes)
     nodes: np.ndarray        # (4, m) complex: the states at the quadrature's nodes
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
