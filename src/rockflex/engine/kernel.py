@@ -233,7 +233,7 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
         h = time[j + 1] - time[j]
         if not is_nominal(h, h0, time[j + 1]):
             break
-        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h,
+        taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, mode, g_prev, r_prev, u0, u1, h,
                                                          (u1 - u0) / h, p, flat, flat_new)
         if not taken:
             break
@@ -243,7 +243,7 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
             ws.block_u[0, due], ws.block_u[1, due] = u0, u1
             due += 1
             if due == STEP_BLOCK:
-                add_block_work(ph, ws, due, n, mode.pivot, p, buf.work)
+                add_block_work(ph, ws, due, mode.pivot, p, buf.work)
                 due = 0
         flat, flat_new = flat_new, flat
         moved = not moved
@@ -253,17 +253,17 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
                              u1)
         j += 1
     if energy and due > 0:
-        add_block_work(ph, ws, due, n, mode.pivot, p, buf.work)
+        add_block_work(ph, ws, due, mode.pivot, p, buf.work)
     if moved:
         copy_into(ws.flat, flat[:n])
     return j, mode, g_prev, r_prev, done
 
 
 @njit(cache=True, forceinline=True)
-def add_block_work(ph, ws, due, n, sgn, p, acc):
+def add_block_work(ph, ws, due, sgn, p, acc):
     """The work of the ``due`` steps waiting in the workspace's block, added to ``acc``."""
     ev = ph.energy
-    block_work(ev.hold, ev.damping, ev.coupled, ws.block_z, ws.block_u, ws.block_forms, due, n, sgn,
+    block_work(ev.hold, ev.damping, ev.coupled, ws.block_z, ws.block_u, ws.block_forms, due, 2 * ph.m, sgn,
                p == ROCK, acc)
 
 
@@ -291,7 +291,7 @@ def is_nominal(h, h0, t1):
 
 
 @njit(cache=True, forceinline=True)
-def fast_step(ph, c, buf, mode, g_prev, r_prev, u0, u1, h, slope, p, flat, flat_new):
+def fast_step(ph, c, mode, g_prev, r_prev, u0, u1, h, slope, p, flat, flat_new):
     """A whole nominal step by its precomputed coefficients from the state ``flat`` (y read as
     floats) to ``flat_new``, taken when no guard can have fired in it; the caller makes
     ``flat_new`` the state (and takes its work). Returns (taken,

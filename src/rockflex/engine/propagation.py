@@ -21,7 +21,7 @@ from numba import njit
 
 from ..model.first_order_hold import TINY
 
-__all__ = ["EXPM_TERMS", "PHI_LENGTHS", "SERIES_SIZE", "exp_phi", "phi_terms", "largest_angle2",
+__all__ = ["EXPM_TERMS", "PHI_LENGTHS", "SERIES_SIZE", "angle2", "exp_phi", "phi_terms", "largest_angle2",
            "advance_by_series", "advance_at_nodes", "hold_solution", "matmul_into", "expm", "advance_dense",
            "advance", "dot_re", "dot_re_rate", "to_state", "to_modal", "fast_step_outputs", "copy_into",
            "flush_tiny_parts"]
@@ -30,11 +30,17 @@ _INV_FACT2 = np.array([1.0 / math.factorial(m + 2) for m in range(18)])   # φ�
 
 
 @njit(cache=True, inline="always")
+def angle2(z):
+    """|z|², as every series length is chosen from it (:func:`phi_terms`)."""
+    return z.real * z.real + z.imag * z.imag
+
+
+@njit(cache=True, inline="always")
 def exp_phi(z):
     """eᶻ, φ₁(z), φ₂(z) without cancellation near z = 0: there φ₂ by Horner's rule with
     as many terms as |z| needs for full precision (|z|ᵗ/(t+2)! < 1e-17), then
     φ₁ = 1 + z φ₂ and eᶻ = 1 + z φ₁."""
-    r2 = z.real * z.real + z.imag * z.imag      # |z|², compared with the squared bounds
+    r2 = angle2(z)                              # compared with the squared bounds
     if r2 < 1.0:
         top = phi_terms(r2)
         p2 = complex(_INV_FACT2[top])
@@ -78,7 +84,7 @@ def _series_at(terms):
     def series(lam, beta, gam, sgn, y0, tau, uc, slope, out):
         for i in range(lam.size):
             z = lam[i] * tau
-            n = phi_terms(z.real * z.real + z.imag * z.imag)
+            n = phi_terms(angle2(z))
             p2 = complex(_INV_FACT2[terms] if n == terms else 0.0)
             for m in range(terms - 1, -1, -1):
                 p2 = p2 * z + (_INV_FACT2[m] if m <= n else 0.0)
@@ -99,11 +105,11 @@ was 15 % slower. The series' code beside its loop still costs it about 10 ns an 
 
 @njit(cache=True, inline="always")
 def largest_angle2(lam, tau):
-    """max |λ τ|² over the phase's eigenvalues (as :func:`exp_phi` computes each |z|²)."""
+    """max |λ τ|² over the phase's eigenvalues (:func:`angle2`)."""
     r2 = 0.0
     for i in range(lam.size):
         z = lam[i] * tau
-        r2 = max(r2, z.real * z.real + z.imag * z.imag)
+        r2 = max(r2, angle2(z))
     return r2
 
 
@@ -125,10 +131,10 @@ def advance_at_nodes(prop, sgn, y0, t, uc, slope, out):
     t0, t1, t2, t3 = t[0], t[1], t[2], t[3]
     for i in range(lam.size):
         z0, z1, z2, z3 = lam[i] * t0, lam[i] * t1, lam[i] * t2, lam[i] * t3
-        n0 = phi_terms(z0.real * z0.real + z0.imag * z0.imag)
-        n1 = phi_terms(z1.real * z1.real + z1.imag * z1.imag)
-        n2 = phi_terms(z2.real * z2.real + z2.imag * z2.imag)
-        top = phi_terms(z3.real * z3.real + z3.imag * z3.imag)
+        n0 = phi_terms(angle2(z0))
+        n1 = phi_terms(angle2(z1))
+        n2 = phi_terms(angle2(z2))
+        top = phi_terms(angle2(z3))
         c = _INV_FACT2[top]
         p0 = complex(c if n0 == top else 0.0)
         p1 = complex(c if n1 == top else 0.0)
