@@ -6,17 +6,17 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 import rockflex as rf
-from rockflex.engine.energy import QUADRATURE_ANGLES, block_work, energy_quadrature, impact_loss
-from rockflex.engine.propagation import (
-    PHI_LENGTHS,
-    SERIES_SIZE,
-    advance,
-    advance_at_nodes,
-    exp_phi,
-    hold_solution,
-    phi_terms,
+from rockflex.engine.energy import (
+    QUADRATURE_ANGLES,
+    TAYLOR_REACH,
+    block_work,
+    energy_quadrature,
+    impact_loss,
+    taylor_order,
+    taylor_work,
 )
-from rockflex.engine.records import STEP_BLOCK, Propagator
+from rockflex.engine.propagation import PHI_LENGTHS, SERIES_SIZE, advance, exp_phi, hold_solution, phi_terms
+from rockflex.engine.records import STEP_BLOCK, TAYLOR_MAX, Propagator
 from rockflex.model.hybrid import OUT_POWER, REST, ROCK
 from rockflex.simulate import step_coefficients
 
@@ -141,13 +141,30 @@ def test_a_block_of_steps_is_its_steps_one_by_one_bit_for_bit(name, p):
         assert not np.array_equal(block[:3], start[:3])
 
 
+def substep_work(hs, step, p, y0, tau, uc, slope, s):
+    """The work of a (sub)step off the fast path by the rule the kernel takes for it
+    (kernel.substep_work): closed form by the Taylor rows up to QUADRATURE_ANGLES[0], else
+    Gauss quadrature."""
+    ph = hs.kernel_arrays()
+    m, nk = ph.sizes[p], hs.modes + 1
+    lam_max = step.lam_max[p]
+    if 2.0 * lam_max * tau <= QUADRATURE_ANGLES[0]:
+        return taylor_work(step.taylor[p], hs.damping_diag, np.ascontiguousarray(y0.view(np.float64)), 2 * m,
+                           s, tau, uc, slope, lam_max, np.zeros((4, (TAYLOR_MAX + 2) * nk)))
+    gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
+    prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
+    return energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], ph.V_columns[p, :m], s, y0, tau, uc, slope,
+                             hs.damping_diag, lam_max, np.zeros((4, m), complex), np.zeros(nk))
+
+
 @pytest.mark.parametrize("name", SYSTEMS)
 @pytest.mark.parametrize("p", [REST, ROCK])
-def test_general_path_quadrature_equals_an_independent_integration(name, p):
+def test_general_path_work_equals_an_independent_integration(name, p):
     """The energy of a (sub)step off the fast path — after an event, or of a length not the
-    nominal one — by the Gauss rule its fastest product of coordinates calls for: a short one
-    (4 nodes) and long ones (8 nodes, one panel and several), each against the same DOP853
-    integration of the physical state."""
+    nominal one — by the rule its fastest product of coordinates calls for: short ones in
+    closed form by the Taylor rows (a low degree, and the highest near the bound), long ones
+    by 8 Gauss nodes (one panel and several), each against the same DOP853 integration of the
+    physical state."""
     hs = SYSTEMS[name]()
     ph = hs.kernel_arrays()
     if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
@@ -156,12 +173,11 @@ def test_general_path_quadrature_equals_an_independent_integration(name, p):
     n, nk, m = hs.state_size, hs.modes + 1, ph.sizes[p]
     lam_max = step.lam_max[p]
     assert lam_max == np.abs(ph.lam[p, :m]).max()
-    gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
-    prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
     rng = np.random.default_rng(11 + p)
     scale = np.concatenate([np.full(nk, 1e-3), np.full(nk, 1e-2)])
-    angles = [0.01 * QUADRATURE_ANGLES[0], 0.5 * (QUADRATURE_ANGLES[0] + QUADRATURE_ANGLES[1]),
-              2.5 * QUADRATURE_ANGLES[1]]
+    angles = [0.01 * QUADRATURE_ANGLES[0], 0.99 * QUADRATURE_ANGLES[0],
+              0.5 * (QUADRATURE_ANGLES[0] + QUADRATURE_ANGLES[1]), 2.5 * QUADRATURE_ANGLES[1]]
+    assert taylor_order(0.5 * angles[1]) == TAYLOR_MAX
     for angle in angles:
         tau = angle / (2.0 * lam_max)
         x0 = rng.standard_normal(n) * scale
@@ -170,9 +186,7 @@ def test_general_path_quadrature_equals_an_independent_integration(name, p):
         y0 = (ph.W[p] @ x0)[:m]
         u0, u1 = rng.standard_normal(2) * 3.0
         s = 1.0 if p == ROCK else 0.0
-        w_in, w_d, w_abs = energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], ph.V_columns[p, :m], s,
-                                             y0, tau, u0, (u1 - u0) / tau, hs.damping_diag, lam_max,
-                                             np.zeros((4, m), complex), np.zeros(nk))
+        w_in, w_d, w_abs = substep_work(hs, step, p, y0, tau, u0, (u1 - u0) / tau, s)
         ref_in, ref_d = reference_work(hs, p, x0, u0, u1, s, tau)
         assert w_in == pytest.approx(ref_in, rel=1e-10, abs=1e-12 * abs(ref_d)), angle
         assert w_d == pytest.approx(ref_d, rel=1e-10), angle
@@ -181,35 +195,40 @@ def test_general_path_quadrature_equals_an_independent_integration(name, p):
 
 @pytest.mark.parametrize("name", SYSTEMS)
 @pytest.mark.parametrize("p", [REST, ROCK])
-def test_states_at_the_four_nodes_are_advance_s_bit_for_bit(name, p):
-    """advance_at_nodes (the 4-node quadrature's states, four Horner chains side by side) gives
-    each node the number one advance gives, to the bit, also where the nodes need different
-    numbers of φ₂'s terms (|λ t| across the bounds 1e-4 … 0.25 of exp_phi)."""
+def test_taylor_rows_give_the_exact_solution_s_outputs(name, p):
+    """The Taylor rows' polynomials (coefficients.taylor_rows, of the degree taylor_order
+    picks) give the input row and every velocity of the exact solution that advance gives
+    (its φ functions, not a series in t) at times up to the (sub)step's end, for |λτ| from
+    1e-6 to the Taylor bound: to round-off of the outputs' scale."""
     hs = SYSTEMS[name]()
     ph = hs.kernel_arrays()
     if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
-        pytest.skip("a dense phase advances by its expm, node by node")
-    m = ph.sizes[p]
+        pytest.skip("a dense phase has no Taylor rows")
+    step = step_coefficients(hs, 0.01, True)
+    m, nk = ph.sizes[p], hs.modes + 1
     gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
     prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
-    lam_max = np.abs(ph.lam[p, :m]).max()
-    nodes = np.polynomial.legendre.leggauss(4)[0]
-    rng = np.random.default_rng(23 + p)
-    mixed = 0
-    for angle in np.geomspace(1e-5, 1.0, 25):
-        tau = angle / (2.0 * lam_max)
-        y0 = rng.standard_normal(m) + 1j * rng.standard_normal(m)
+    rows = step.taylor[p].reshape(-1, TAYLOR_MAX + 1, nk)
+    f = rows.shape[0] - 3
+    out = np.vstack([ph.outputs[p, OUT_POWER, :m][None, :], ph.V[p, nk + 1:, :m]])
+    rng = np.random.default_rng(31 + p)
+    degrees = set()
+    for z in np.geomspace(1e-6, TAYLOR_REACH[TAYLOR_MAX], 12):
+        tau = z / step.lam_max[p]
+        y0 = (rng.standard_normal(m) + 1j * rng.standard_normal(m)) * 1e-2
         uc, slope, s = rng.standard_normal() * 3.0, rng.standard_normal() * 300.0, 1.0 if p == ROCK else 0.0
-        t = tuple(0.0 + 0.5 * tau * (1.0 + x) for x in nodes)
-        out = np.zeros((4, m), complex)
-        advance_at_nodes(prop, s, y0, t, uc, slope, out)
-        for g in range(4):
-            one = np.zeros(m, complex)
-            advance(prop, s, y0, t[g], uc, slope, one)
-            assert np.array_equal(out[g].view(np.float64), one.view(np.float64)), (angle, g)
-        terms = [[phi_terms(abs(lam * tg) ** 2) for tg in t] for lam in ph.lam[p, :m]]
-        mixed += sum(len(set(row)) > 1 for row in terms)
-    assert mixed > 0          # some coordinate's nodes did need different numbers of terms
+        zv = np.concatenate([y0.view(np.float64), np.zeros(f - 2 * m), [uc, slope, s]])
+        k = taylor_order(z)
+        degrees.add(k)
+        coefficients = np.einsum("c,cjr->jr", zv, rows)[:k + 1]            # (j, output)
+        for t in (0.3 * tau, tau):
+            y = np.zeros(m, complex)
+            advance(prop, s, y0, t, uc, slope, y)
+            exact = (out @ y).real
+            poly = (t ** np.arange(k + 1)) @ coefficients
+            scale = np.abs(out).sum(axis=1) * max(np.abs(y).max(), np.abs(y0).max())
+            assert np.all(np.abs(poly - exact) <= 1e-13 * scale), (z, t)
+    assert len(degrees) > 5
 
 
 @pytest.mark.parametrize("name", SYSTEMS)

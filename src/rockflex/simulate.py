@@ -754,7 +754,7 @@ per-analysis results)."""
 def _batch_run(buf, peaks, counts, state, end, samples, pivot):
     """A batch's run of a record that did not overturn as :func:`_integrate` returns one
     (its events dropped: a batch keeps none), to be continued by a tail."""
-    ws = new_workspace(end.size, buf.workspace.dense.shape[1], y=end.copy())
+    ws = new_workspace(end.size, buf.state.size, buf.workspace.dense.shape[1], y=end.copy())
     events = type(buf.events)(*(np.zeros((0,) + f.shape[1:], f.dtype) for f in buf.events))
     run = buf._replace(events=events, state=state.copy(), peaks=peaks.copy(), counts=counts.copy(),
                        work=np.zeros_like(buf.work), workspace=ws)

@@ -14,16 +14,25 @@ integrated once here, on the exact solution (Gauss–Legendre on panels short en
 round-off accuracy): the input work as two rows, O(m) a step, the damping work as a matrix —
 the rest phase's modes are uncoupled, so a step at rest reads it in 2×2 blocks, O(m), and
 rocking in full, O(m²) — with no quadrature node in the loop.
+
+A (sub)step of any other length τ (the general path's, at events) has its work in closed form
+too, from the Taylor polynomial in t of the exact solution: its coefficients are linear in the
+same ``z`` (with ``u_0, u_1`` replaced by the ground acceleration at the substep's start and its
+slope), and :func:`taylor_rows` gives them for the input row and every velocity, once per
+system.
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from ..model.first_order_hold import propagation_coefficients
 from ..model.hybrid import OUT_POWER, OUT_THETA_DOT, ROCK, Phases
-from .records import Step
+from .records import TAYLOR_MAX, Step
 
-__all__ = ["FORM_PANEL_ANGLE", "FORM_NODES", "FORM_DROP", "nominal_step", "nominal_steps", "work_forms"]
+__all__ = ["FORM_PANEL_ANGLE", "FORM_NODES", "FORM_DROP", "nominal_step", "nominal_steps", "work_forms",
+           "taylor_rows"]
 
 FORM_NODES = 8
 """Gauss–Legendre nodes per panel of the work forms' integration (once per system)."""
@@ -65,12 +74,14 @@ def nominal_steps(systems, h: float, energy: bool = True, dampings=None) -> list
         start = stop
         if energy:
             hold, form, coupled = work_forms(phases, h, damping)
+            taylor = taylor_rows(phases)
         else:
             hold, form, coupled = np.zeros((2, 2, 0)), np.zeros((2, 0, 0)), np.zeros(2, np.int64)
+            taylor = np.zeros((2, 0, 0))
         accel, accel_ground, accel_pivot = theta_acceleration(phases, gam)
         lam_max = np.array([np.abs(lam[p, :phases.sizes[p]]).max(initial=0.0) for p in range(2)])
         steps.append(Step(float(h), E, C0, C1, CC, accel, accel_ground, accel_pivot, hold, form, coupled,
-                          lam_max))
+                          lam_max, taylor))
     return steps
 
 
@@ -147,3 +158,38 @@ def phase_forms(phases: Phases, p: int, h: float, damping):
             r = rho(phases.V[p, nk + i])
             Q_d += damping[i] * ((r * w[:, None]).T @ r)
     return hold, Q_d
+
+
+def taylor_rows(phases: Phases) -> np.ndarray:
+    """The Taylor rows of each phase, (2, 2m+3, (TAYLOR_MAX+1)(k+1)): entry ``[p, c, j(k+1) + r]``
+    is the weight of ``z_c`` in the coefficient of t^j of output r over a (sub)step of phase p
+    from its start, ``z = [Re y_1, Im y_1, …, Re y_m, Im y_m, u_c, σ, s]`` (the coordinates, the
+    ground acceleration at the start and its slope, the pivot; m = ``lam.shape[1]``); output 0
+    is the input row ``Re(o_P·y)``, output i ≥ 1 the velocity ``ż_i = Re(V[k+1+i]·y)``.
+
+    The exact solution of each coordinate (the module docstring of :mod:`.propagation`) has
+    the Taylor coefficients ``c_j = λʲ/j! y_0 + (β u_c + s γ) λʲ⁻¹/j! + β σ λʲ⁻²/j!`` (the
+    last two from j = 1 and j = 2 on). A dense phase (expm fallback) has zero rows: its work is
+    a quadrature."""
+    m = phases.lam.shape[1]
+    nk = phases.V.shape[1] // 2
+    j = np.arange(TAYLOR_MAX + 1)
+    fact = np.array([float(math.factorial(i)) for i in j])
+    rows = np.zeros((2, 2 * m + 3, TAYLOR_MAX + 1, nk))
+    for p in range(2):
+        if (phases.Z_rock if p == ROCK else phases.Z_rest).shape[0] > 0:
+            continue
+        live = phases.sizes[p]
+        lam, beta = phases.lam[p, :live], phases.beta[p, :live]
+        gam = phases.gam_rock[:live] if p == ROCK else np.zeros(live, complex)
+        out = np.vstack([phases.outputs[p, OUT_POWER, :live][None, :],       # (k+1, m')
+                         phases.V[p, nk + 1:, :live]])
+        power = lam[None, :] ** j[:, None]                                                  # λʲ
+        a = out[None, :, :] * (power / fact[:, None])[:, None, :]                           # (j, r, m')
+        rows[p, 0:2 * live:2] = a.real.transpose(2, 0, 1)
+        rows[p, 1:2 * live:2] = -a.imag.transpose(2, 0, 1)
+        lower = power[:-1] / fact[1:, None]                                                 # λʲ⁻¹/j!
+        rows[p, 2 * m, 1:] = ((lower * beta[None, :]) @ out.T).real
+        rows[p, 2 * m + 2, 1:] = ((lower * gam[None, :]) @ out.T).real
+        rows[p, 2 * m + 1, 2:] = (((power[:-2] / fact[2:, None]) * beta[None, :]) @ out.T).real
+    return np.ascontiguousarray(rows.reshape(2, 2 * m + 3, (TAYLOR_MAX + 1) * nk))

@@ -1,24 +1,28 @@
 """The energy balance of a run (compiled): the work of the ground and of damping over a
-(sub)step — a nominal step in closed form (the Step's quadratic forms), any other by Gauss
-quadrature on the exact solution — and the kinetic energy that impacts take.
+(sub)step — a nominal step in closed form (the Step's quadratic forms), a (sub)step of any
+other length in closed form too, from the Taylor polynomial of the exact solution (a dense
+phase's, or a long one's, by Gauss quadrature on the exact solution) — and the kinetic energy
+that impacts take.
 
 The input power is ``P_in = −ü_g eᵀż`` (``OUT_POWER``), the damping power ``żᵀ C ż``
 with the rocking-phase C's diagonal (the only damping of the modal coordinates); θ̇ has
-no damping, so its term is skipped. :func:`energy_quadrature` returns ``(∫ P_in, ∫ P_d,
-|∫ P_in|)`` over a (sub)step, which the kernel adds up with :func:`add_work`;
+no damping, so its term is skipped. :func:`taylor_work` and :func:`energy_quadrature` return
+``(∫ P_in, ∫ P_d, |∫ P_in|)`` over a (sub)step, which the kernel adds up with :func:`add_work`;
 :func:`block_work` adds those of a block of nominal steps itself, in their order (the last,
 summed over the (sub)steps, is the gross input work: the scale of the balance).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
-from .propagation import advance, advance_at_nodes, dot_re, pivot_term
-from .records import WORK_DAMPING, WORK_GROSS, WORK_INPUT
+from .propagation import advance, dot_re, pivot_term
+from .records import TAYLOR_MAX, WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
-__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "energy_quadrature", "node_power", "block_work",
-           "impact_loss", "add_work"]
+__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "TAYLOR_REACH", "taylor_work", "taylor_order",
+           "energy_quadrature", "node_power", "block_work", "impact_loss", "add_work"]
 
 
 def _gauss(n):
@@ -31,10 +35,82 @@ GAUSS_4, GAUSS_8 = _gauss(4), _gauss(8)
 
 QUADRATURE_ANGLES = (1.0, 4.0)
 """The largest turn ``2|λ|_max τ`` [rad] of a product of two coordinates over a (sub)step
-integrated by 4 nodes in one panel, and over each panel of 8 nodes beyond it. Measured on
-random states and ramps of the test systems against 16 nodes on 8 panels, the relative error
-of a (sub)step is at most 1.3e-6 at the first bound (4 nodes) and 3.3e-13 at the second (8
-nodes), where 4 nodes on panels of one radian each reach 1.3e-6 with up to twice the nodes."""
+whose work :func:`taylor_work` takes in closed form (a dense phase's: 4 Gauss nodes in one
+panel), and over each panel of 8 nodes beyond it. Measured on random states and ramps of the
+test systems against 16 nodes on 8 panels, the relative error of a (sub)step by 8 nodes is at
+most 3.3e-13 at the second bound, and by 4 nodes 1.3e-6 at the first (Taylor: round-off)."""
+
+TAYLOR_REACH = np.array([0.0] * 3 + [(1e-17 * math.factorial(k + 1) / 2.0) ** (1.0 / (k - 1))
+                                     for k in range(3, TAYLOR_MAX + 1)])
+"""The largest |λτ| for which the Taylor polynomial of degree K is exact to 1e-17 of its
+terms (index K): beyond the constant and the ramp's first terms, the coefficient of tʲ is
+``c_2 (λτ)ʲ⁻² 2/j!``, so what degree K leaves out is at most about ``2|λτ|ᴷ⁻¹/(K+1)!`` of c_2."""
+assert TAYLOR_REACH[TAYLOR_MAX] >= 0.5 * QUADRATURE_ANGLES[0]
+
+_INVERSE = np.array([0.0] + [1.0 / j for j in range(1, TAYLOR_MAX + 3)])
+_HILBERT = np.array([[1.0 / (j + l + 1) for l in range(TAYLOR_MAX + 1)] for j in range(TAYLOR_MAX + 1)])
+"""∫₀¹ sʲ⁺ˡ ds: the damping work of a (sub)step from its velocities' Taylor coefficients."""
+
+
+@njit(cache=True)
+def taylor_work(rows, damp, flat, n, sgn, tau, uc, slope, lam_max, scratch):
+    """∫ input power, ∫ damping power and |∫ input power| over (0, τ) in closed form, from
+    the Taylor polynomial in t of the exact solution (a diagonal phase; ``rows`` its Taylor
+    rows, :func:`~rockflex.engine.coefficients.taylor_rows`, ``flat`` the state y read as
+    floats, ``n`` = 2m its live parts, ``damp`` the diagonal of C, ``scratch``
+    (4, (TAYLOR_MAX+2)(k+1))). For |λ|τ ≤ 1/2 the polynomial of :func:`taylor_order`'s degree
+    K is the solution to 1e-17 of its terms.
+
+    The coefficients of tʲ of the input row, P_j, and of each velocity, A_ij, are one product
+    of the rows with ``z = [y, u_c, σ, s]`` (a column of the rows per entry of z, across all
+    coefficients: the compiler vectorizes it). Then, exactly,
+    ``W_in = −Σ_j P_j (u_c τʲ⁺¹/(j+1) + σ τʲ⁺²/(j+2))`` and
+    ``W_d = τ Σ_i c_i Σ_jl α_ij α_il/(j+l+1)`` with ``α_ij = A_ij τʲ`` (the Hilbert matrix
+    of ∫₀¹ sʲ⁺ˡ ds). O((2m+3)(K+1)(k+1)) for the coefficients and O(k K²) for the damping,
+    where Gauss–Legendre evaluated the solution at each node by a series of its own."""
+    nk = damp.size
+    k1 = taylor_order(lam_max * tau) + 1
+    q = k1 * nk
+    f = rows.shape[0] - 3
+    out, pw, a, b = scratch[0], scratch[1], scratch[2], scratch[3]
+    r_u, r_s, r_p = rows[f], rows[f + 1], rows[f + 2]
+    for i in range(q):                                 # the inputs' terms, then a column per part of y
+        out[i] = r_u[i] * uc + r_s[i] * slope + r_p[i] * sgn
+    for c in range(n):
+        zc, col = flat[c], rows[c]
+        for i in range(q):
+            out[i] += col[i] * zc
+    t = 1.0
+    for j in range(k1 + 1):                            # τʲ
+        pw[j] = t
+        t *= tau
+    w_in = 0.0
+    for j in range(k1):
+        w_in += out[j * nk] * pw[j + 1] * (uc * _INVERSE[j + 1] + slope * tau * _INVERSE[j + 2])
+    w_d = 0.0
+    for i in range(1, nk):                             # θ̇ (i = 0) has no damping
+        for j in range(k1):
+            a[j] = out[j * nk + i] * pw[j]
+            b[j] = 0.0
+        for j in range(k1):                            # b = H α, a column of H at a time
+            aj, col = a[j], _HILBERT[j]
+            for l in range(k1):
+                b[l] += col[l] * aj
+        acc = 0.0
+        for j in range(k1):
+            acc += a[j] * b[j]
+        w_d += damp[i] * acc
+    return -w_in, tau * w_d, abs(w_in)
+
+
+@njit(cache=True, inline="always")
+def taylor_order(z):
+    """The degree K of the Taylor polynomial for |λτ| ≤ z over a (sub)step: the smallest
+    whose remainder is below 1e-17 of the terms (:data:`TAYLOR_REACH`)."""
+    k = 3
+    while k < TAYLOR_MAX and z > TAYLOR_REACH[k]:
+        k += 1
+    return k
 
 
 @njit(cache=True)
@@ -42,27 +118,19 @@ def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp,
     """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by Gauss–Legendre on
     the exact solution (``power_row``: the OUT_POWER row, ``V_columns`` the phase's V by
     column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|; ``work`` (4, m)
-    complex and ``v`` (k+1,) scratch): 4 nodes where the fastest product of two coordinates
-    turns by at most :data:`QUADRATURE_ANGLES` [0] radians, the states at all four by one
-    :func:`~rockflex.engine.propagation.advance_at_nodes`, else 8 on each panel of at most
-    [1] radians, one :func:`~rockflex.engine.propagation.advance` each. The nodes' times are
-    computed as for a single panel, so the numbers are the same as one ``advance`` a node
-    would give."""
+    complex and ``v`` (k+1,) scratch), one :func:`~rockflex.engine.propagation.advance` a
+    node: 4 nodes where the fastest product of two coordinates turns by at most
+    :data:`QUADRATURE_ANGLES` [0] radians (a dense phase's short substep), else 8 on each
+    panel of at most [1] radians."""
     angle = 2.0 * lam_max * tau
-    w_in = 0.0
-    w_d = 0.0
     if angle <= QUADRATURE_ANGLES[0]:
         nodes, weights = GAUSS_4
-        t = (0.0 + 0.5 * tau * (1.0 + nodes[0]), 0.0 + 0.5 * tau * (1.0 + nodes[1]),
-             0.0 + 0.5 * tau * (1.0 + nodes[2]), 0.0 + 0.5 * tau * (1.0 + nodes[3]))
-        advance_at_nodes(prop, sgn, y0, t, uc, slope, work)
-        for g in range(4):
-            p_in, p_d = node_power(power_row, V_columns, damp, work[g], v)
-            w_in -= 0.5 * tau * weights[g] * (uc + slope * t[g]) * p_in
-            w_d += 0.5 * tau * weights[g] * p_d
-        return w_in, w_d, abs(w_in)
-    nodes, weights = GAUSS_8
-    panels = int(angle / QUADRATURE_ANGLES[1]) + 1
+        panels = 1
+    else:
+        nodes, weights = GAUSS_8
+        panels = int(angle / QUADRATURE_ANGLES[1]) + 1
+    w_in = 0.0
+    w_d = 0.0
     width = tau / panels
     state = work[0]
     for pnl in range(panels):

@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from ..model.hybrid import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, REST, ROCK
-from .energy import add_work, block_work, energy_quadrature
+from .energy import QUADRATURE_ANGLES, add_work, block_work, energy_quadrature, taylor_work
 from .events import EVENTS_FULL, GUARD_IMPACT, GUARD_OVERTURN, GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT, OK
 from .guards import bounce_return, first_crossing, guard, hermite_may_cross
 from .propagation import (
@@ -70,9 +70,10 @@ from .records import (
 from .resets import come_to_rest, impact, lift_off, overturn, undo_uplift, uplift_pivot
 
 __all__ = ["run", "run_from", "phase_views", "is_nominal", "fast_run", "fast_step", "fast_rest_outputs",
-           "fast_rock_outputs", "add_block_work", "next_event", "next_uplift", "next_rocking_event",
-           "finish_substep", "handle_event", "update_peaks", "track_reaction", "pivot_acceleration",
-           "record_sample", "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL", "EVENT_RESERVE", "GO_ON"]
+           "fast_rock_outputs", "add_block_work", "substep_work", "next_event", "next_uplift",
+           "next_rocking_event", "finish_substep", "handle_event", "update_peaks", "track_reaction",
+           "pivot_acceleration", "record_sample", "NOMINAL_RTOL", "STAMP_ULPS", "FLUSH_INTERVAL",
+           "EVENT_RESERVE", "GO_ON"]
 
 NOMINAL_RTOL = 1e-12
 """A step is nominal when its length is the nominal one to this relative tolerance..."""
@@ -278,7 +279,7 @@ def phase_views(phases, step, buf, nk, p):
     nv = NominalView(step.E[p, :m], step.C0[p, :m], step.C1[p, :m], step.CC[p, :m], step.accel[p, :m],
                      step.accel_ground[p], step.accel_pivot[p], phases.mo_rate_row[REST, :m],
                      phases.mo_rate_beta[REST])
-    ev = EnergyView(step.hold[p], step.damping[p], step.coupled[p], step.lam_max[p])
+    ev = EnergyView(step.hold[p], step.damping[p], step.coupled[p], step.lam_max[p], step.taylor[p])
     return PhaseView(phases.V_columns[p], phases.outputs[p, :, :m], prop, nv, ev, m, Z.shape[0] == 0,
                      phases.out_ground[p], phases.out_pivot[p])
 
@@ -425,12 +426,11 @@ def finish_substep(ph, c, inertia, buf, p, sgn, tau, uc, slope, u1):
     """The (sub)step to the end of the step without event: its work added, y ← ynew.
     Returns the guarded output and its rate at the end (M_o, Ṁ_o at rest; θ, θ̇
     rocking), carried to the next step's fast path."""
-    rows, prop, nv, ev, m = ph.rows, ph.prop, ph.nominal, ph.energy, ph.m
+    rows, nv, m = ph.rows, ph.nominal, ph.m
     ws = buf.workspace
     y = ws.y
     if buf.energy:
-        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ph.V[:m], sgn, y, tau, uc, slope,
-                                             inertia.damping, ev.lam_max, ws.nodes, ws.form))
+        add_work(buf.work, substep_work(ph, ws, inertia, sgn, tau, uc, slope))
     copy_into(y, ws.ynew[:m])
     if p == REST:
         mo = guard(GUARD_UPLIFT_LEFT, rows, c, sgn, y, u1) + c.m_r
@@ -439,15 +439,28 @@ def finish_substep(ph, c, inertia, buf, p, sgn, tau, uc, slope, u1):
 
 
 @njit(cache=True, forceinline=True)
+def substep_work(ph, ws, inertia, sgn, tau, uc, slope):
+    """The work of the general path's (sub)step of length τ from the state ``ws.y``
+    (:mod:`.energy`): in closed form by the phase's Taylor rows where its fastest product of
+    two coordinates turns by at most QUADRATURE_ANGLES[0] over it, else (a dense phase, or a
+    longer substep) by Gauss quadrature."""
+    ev = ph.energy
+    if ph.fastable and 2.0 * ev.lam_max * tau <= QUADRATURE_ANGLES[0]:
+        return taylor_work(ev.taylor, inertia.damping, ws.flat, 2 * ph.m, sgn, tau, uc, slope, ev.lam_max,
+                           ws.taylor)
+    return energy_quadrature(ph.prop, ph.rows[OUT_POWER], ph.V[:ph.m], sgn, ws.y, tau, uc, slope,
+                             inertia.damping, ev.lam_max, ws.nodes, ws.form)
+
+
+@njit(cache=True, forceinline=True)
 def handle_event(ph, phases, c, inertia, buf, n_ev, mode, g_ev, at_event, t_ev, uc, slope, te, ue):
     """The (sub)step to its event at t_ev (its work added, x ← the state at the event,
     time ``te``, ground acceleration ``ue``), the peaks there, and the event's reset.
     Returns (GO_ON, or the Status the run ends with; the number of events; the Mode)."""
-    rows, prop, ev = ph.rows, ph.prop, ph.energy
+    rows, prop = ph.rows, ph.prop
     ws, x, sgn = buf.workspace, buf.state, mode.pivot
     if buf.energy:
-        add_work(buf.work, energy_quadrature(prop, rows[OUT_POWER], ph.V[:ph.m], sgn, ws.y, t_ev, uc, slope,
-                                             inertia.damping, ev.lam_max, ws.nodes, ws.form))
+        add_work(buf.work, substep_work(ph, ws, inertia, sgn, t_ev, uc, slope))
     if not at_event:
         advance(prop, sgn, ws.y, t_ev, uc, slope, ws.ynew)
     to_state(ph.V, ws.ynew, x)

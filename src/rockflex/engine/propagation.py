@@ -22,7 +22,7 @@ from numba import njit
 from ..model.first_order_hold import TINY
 
 __all__ = ["EXPM_TERMS", "PHI_LENGTHS", "SERIES_SIZE", "angle2", "exp_phi", "phi_terms", "largest_angle2",
-           "advance_by_series", "advance_at_nodes", "hold_solution", "matmul_into", "expm", "advance_dense",
+           "advance_by_series", "hold_solution", "matmul_into", "expm", "advance_dense",
            "advance", "dot_re", "dot_re_rate", "to_state", "to_modal", "fast_step_outputs", "copy_into",
            "flush_tiny_parts"]
 
@@ -113,51 +113,10 @@ def largest_angle2(lam, tau):
     return r2
 
 
-@njit(cache=True, forceinline=True)
-def advance_at_nodes(prop, sgn, y0, t, uc, slope, out):
-    """out[g] ← y(t[g]) from y0 (:func:`advance`) at four times ``t``, ascending, with
-    |λ| t[3] < 1 for every λ of the phase, coordinate by coordinate: the four Horner chains
-    of φ₂ side by side in one loop, which the compiler can run in vector lanes, where four
-    calls of :func:`advance` ran one after another with a test of |z| each. The chains run
-    for the terms the last node needs; a node that needs fewer has zero coefficients until
-    its own first term (0·z + 0 is 0), so each y(t[g]) is the one :func:`advance` gives, to
-    the bit. A dense phase, and one of :data:`SERIES_SIZE` coordinates or more (whose
-    :func:`advance_by_series` is faster node by node), call :func:`advance` at each node."""
-    lam, beta, gam, Z = prop[0], prop[1], prop[2], prop[3]
-    if Z.shape[0] > 0 or lam.size >= SERIES_SIZE:
-        for g in range(4):
-            advance(prop, sgn, y0, t[g], uc, slope, out[g])
-        return
-    t0, t1, t2, t3 = t[0], t[1], t[2], t[3]
-    for i in range(lam.size):
-        z0, z1, z2, z3 = lam[i] * t0, lam[i] * t1, lam[i] * t2, lam[i] * t3
-        n0 = phi_terms(angle2(z0))
-        n1 = phi_terms(angle2(z1))
-        n2 = phi_terms(angle2(z2))
-        top = phi_terms(angle2(z3))
-        c = _INV_FACT2[top]
-        p0 = complex(c if n0 == top else 0.0)
-        p1 = complex(c if n1 == top else 0.0)
-        p2 = complex(c if n2 == top else 0.0)
-        p3 = complex(c)
-        for m in range(top - 1, -1, -1):
-            c = _INV_FACT2[m]
-            p0 = p0 * z0 + (c if m <= n0 else 0.0)
-            p1 = p1 * z1 + (c if m <= n1 else 0.0)
-            p2 = p2 * z2 + (c if m <= n2 else 0.0)
-            p3 = p3 * z3 + c
-        q0, q1, q2, q3 = 1.0 + z0 * p0, 1.0 + z1 * p1, 1.0 + z2 * p2, 1.0 + z3 * p3
-        b, g, y = beta[i], gam[i], y0[i]
-        out[0, i] = hold_solution(1.0 + z0 * q0, q0, p0, y, b, g, t0, uc, slope, sgn)
-        out[1, i] = hold_solution(1.0 + z1 * q1, q1, p1, y, b, g, t1, uc, slope, sgn)
-        out[2, i] = hold_solution(1.0 + z2 * q2, q2, p2, y, b, g, t2, uc, slope, sgn)
-        out[3, i] = hold_solution(1.0 + z3 * q3, q3, p3, y, b, g, t3, uc, slope, sgn)
-
-
 @njit(cache=True, inline="always")
 def hold_solution(ez, p1, p2, y0, beta, gam, tau, uc, slope, sgn):
     """One coordinate's y(τ) from y0 by its ``e^{λτ}, φ₁(λτ), φ₂(λτ)`` (the module
-    docstring's formula), for :func:`advance` and :func:`advance_at_nodes` alike."""
+    docstring's formula)."""
     return ez * y0 + beta * (uc * tau * p1 + slope * tau * tau * p2) + sgn * gam * tau * p1
 
 

@@ -28,9 +28,9 @@ from ..model.hybrid import HybridSystem, Phases
 
 __all__ = ["Phases", "Contact", "Inertia", "Step", "Events", "Workspace", "Buffers", "Propagator",
            "NominalView", "EnergyView", "PhaseView", "Mode", "Outcome", "contact_record", "inertia_record",
-           "dense_size", "STEP_BLOCK", "new_workspace", "empty_buffers", "PEAK_THETA", "PEAK_ROOF",
-           "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT", "WORK_DAMPING",
-           "WORK_GROSS", "WORK_IMPACT_LOSS"]
+           "dense_size", "STEP_BLOCK", "TAYLOR_MAX", "new_workspace", "empty_buffers", "PEAK_THETA",
+           "PEAK_ROOF", "PEAK_SHEAR", "COUNT_UPLIFTS", "COUNT_IMPACTS", "COUNT_GENERAL", "WORK_INPUT",
+           "WORK_DAMPING", "WORK_GROSS", "WORK_IMPACT_LOSS"]
 
 # Buffers.peaks: maxima of |θ| [rad], |u_N| [m], |V_b| [N] over the samples and the event instants;
 # the least s·θ̈ [rad/s²] over the rocking samples and events (0: at rest the contacts carry the
@@ -70,8 +70,10 @@ class Step(NamedTuple):
     """One nominal step of length ``h`` in each phase, precomputed
     (:func:`~rockflex.engine.coefficients.nominal_step`): ``y ← E y + C0 u_0 + C1 u_1 + s CC``;
     the step's input and damping work as quadratic forms of ``z = [Re y_1, Im y_1, …, u_0, u_1, s]``
-    (:func:`~rockflex.engine.coefficients.work_forms`; empty without energy); and each phase's
-    fastest rate, which picks the general path's energy quadrature."""
+    (:func:`~rockflex.engine.coefficients.work_forms`; empty without energy); each phase's
+    fastest rate, which picks the general path's rule for a (sub)step's work, and the Taylor
+    rows of that work (:func:`~rockflex.engine.coefficients.taylor_rows`; empty without
+    energy)."""
 
     h: float                 # nominal step [s]
     E: np.ndarray            # (2, m) complex
@@ -85,6 +87,7 @@ class Step(NamedTuple):
     damping: np.ndarray      # (2, 2m+3, 2m+3): the symmetric damping form Q (the work zᵀ Q z)
     coupled: np.ndarray      # (2,) int64: 1 where Q couples the coordinates, 0 where it is 2×2-diagonal
     lam_max: np.ndarray      # (2,) the largest |λ| of each phase (the general path's quadrature rule)
+    taylor: np.ndarray       # (2, 2m+3, (TAYLOR_MAX+1)(k+1)): the Taylor rows of the general path's work
 
 
 class Events(NamedTuple):
@@ -103,6 +106,11 @@ numbers, so the compiler runs them across the block in vector lanes, each step's
 order of one step alone — where one step's forms were scalar: without reassociation no sum
 over a step's coordinates can be vectorized."""
 
+TAYLOR_MAX = 15
+"""The highest power of t in a (sub)step's Taylor polynomial of the exact solution
+(:func:`~rockflex.engine.energy.taylor_work`), for |λτ| up to 0.5, where it is exact to
+1e-17 of its terms."""
+
 
 class Workspace(NamedTuple):
     """Scratch coordinates of the loop, (m,) complex each (``form`` and ``nodes`` aside)."""
@@ -120,6 +128,7 @@ class Workspace(NamedTuple):
     block_forms: np.ndarray  # (3 + 2m, STEP_BLOCK) float: scratch of their work forms (the block is
     #                          allocated with energy off too: 8·64·(5 + 4m) bytes)
     nodes: np.ndarray        # (4, m) complex: the states at the quadrature's nodes
+    taylor: np.ndarray       # (4, (TAYLOR_MAX+2)(k+1)) float: scratch of a (sub)step's Taylor work
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
 
@@ -175,6 +184,7 @@ class EnergyView(NamedTuple):
     damping: np.ndarray      # (2m+3, 2m+3) the damping form
     coupled: int             # it couples the coordinates (else 2×2-diagonal)
     lam_max: float           # the phase's largest |λ|
+    taylor: np.ndarray       # (2m+3, (TAYLOR_MAX+1)(k+1)) the Taylor rows of a (sub)step's work
 
 
 class PhaseView(NamedTuple):
@@ -231,15 +241,17 @@ def dense_size(phases: Phases) -> int:
     return max(phases.Z_rest.shape[0], phases.Z_rock.shape[0])
 
 
-def new_workspace(m: int, dense: int = 0, y: np.ndarray | None = None) -> Workspace:
-    """A zeroed :class:`Workspace` of ``m`` coordinates (and a dense phase's scratch of size
-    ``dense``), its state ``y`` the given one if any; ``flat`` and ``flat_new`` read y and ynew."""
+def new_workspace(m: int, n: int, dense: int = 0, y: np.ndarray | None = None) -> Workspace:
+    """A zeroed :class:`Workspace` of ``m`` coordinates and state size ``n`` (and a dense
+    phase's scratch of size ``dense``), its state ``y`` the given one if any; ``flat`` and
+    ``flat_new`` read y and ynew."""
     y = np.zeros(m, complex) if y is None else y
     ynew, work, zero = (np.zeros(m, complex) for _ in range(3))
     return Workspace(y, ynew, work, zero, y.view(np.float64), ynew.view(np.float64), np.zeros(2 * m),
                      np.zeros((2 * m, STEP_BLOCK)), np.zeros((2, STEP_BLOCK)),
                      np.zeros((3 + 2 * m, STEP_BLOCK)),
-                     np.zeros((4, m), complex), np.zeros((3, dense, dense)))
+                     np.zeros((4, m), complex), np.zeros((4, (TAYLOR_MAX + 2) * (n // 2))),
+                     np.zeros((3, dense, dense)))
 
 
 def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: bool,
@@ -248,7 +260,7 @@ def empty_buffers(samples: int, m: int, n: int, cap: int, store: bool, energy: b
     size ``n``, room for ``cap`` events and the exponential of a dense phase's augmented
     matrix of size ``dense`` (0: none is dense)."""
     events = Events(np.zeros(cap), np.zeros(cap, np.int64), np.zeros(cap), np.zeros((cap if store else 1, n)))
-    workspace = new_workspace(m, dense)
+    workspace = new_workspace(m, n, dense)
     kept = samples if store else 1
     return Buffers(store, energy, np.zeros((kept, m), complex), np.zeros(kept), events, np.zeros(n),
                    np.array([0.0, 0.0, 0.0, 0.0, -1.0]), np.zeros(3, np.int64), np.zeros(4), workspace, 0.0)
