@@ -177,7 +177,9 @@ def block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, sgn, pivoted, a
     A step's input work is ``u_0 p_0 + u_1 p_1`` with ``p = H [z, u, s]`` and its damping
     work ``zᵀQ_zz z + 2 zᵀQ_zu u + uᵀQ_uu u``. An uncoupled phase (rest: its modes'
     velocities are independent) reads Q_zz in its 2×2 diagonal blocks, O(m); a coupled one
-    forms ``v = Q_zz z + 2 Q_zu u`` column by column, O(m²), then ``z·v``. Every loop over
+    forms ``v_r = 2 (Q_zu u)_r + Q_rr z_r + 2 Σ_{c<r} Q_rc z_c`` column by column (the lower
+    triangle of the symmetric Q_zz: n(n−1)/2 products a step, where all of it took n²), then
+    ``z·v``. Every loop over
     the steps is innermost (the vector lanes); each step's sums run over its coordinates in
     the same order as for one step alone, so each step's numbers are those of the block of
     that step alone, to the bit. ``pivoted``: False at rest, whose forms' s entries are
@@ -203,13 +205,13 @@ def block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, sgn, pivoted, a
     if coupled:
         for r in range(n):
             fr0, fr1, fr2 = Qf0[r], Qf1[r], pivot_term(Qf2[r], sgn, pivoted)
-            v = forms[3 + r]
+            q, zr, v = Q[r, r], block_z[r], forms[3 + r]
             for k in range(nb):
-                v[k] = 2.0 * (fr0 * U0[k] + fr1 * U1[k] + fr2)
-        for c in range(n):
+                v[k] = 2.0 * (fr0 * U0[k] + fr1 * U1[k] + fr2) + q * zr[k]
+        for c in range(n):                             # Q_zz's lower triangle, doubled (Q is symmetric)
             zc, col = block_z[c], Q[c]
-            for r in range(n):
-                q, v = col[r], forms[3 + r]
+            for r in range(c + 1, n):
+                q, v = 2.0 * col[r], forms[3 + r]
                 for k in range(nb):
                     v[k] += q * zc[k]
         for r in range(n):
