@@ -154,7 +154,7 @@ def substep_work(hs, step, p, y0, tau, uc, slope, s):
     gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
     prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
     return energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], ph.V_columns[p, :m], s, y0, tau, uc, slope,
-                             hs.damping_diag, lam_max, np.zeros((4, m), complex), np.zeros(nk))
+                             hs.damping_diag, lam_max, np.zeros(m, complex), np.zeros(nk))
 
 
 @pytest.mark.parametrize("name", SYSTEMS)

@@ -114,10 +114,10 @@ def taylor_order(z):
 
 
 @njit(cache=True)
-def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp, lam_max, work, v):
+def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp, lam_max, state, v):
     """∫ input power, ∫ damping power and |∫ input power| over (0, τ) by Gauss–Legendre on
     the exact solution (``power_row``: the OUT_POWER row, ``V_columns`` the phase's V by
-    column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|; ``work`` (4, m)
+    column for its live coordinates (m, 2, n), ``lam_max`` its largest |λ|; ``state`` (m,)
     complex and ``v`` (k+1,) scratch), one :func:`~rockflex.engine.propagation.advance` a
     node: 4 nodes where the fastest product of two coordinates turns by at most
     :data:`QUADRATURE_ANGLES` [0] radians (a dense phase's short substep), else 8 on each
@@ -132,7 +132,6 @@ def energy_quadrature(prop, power_row, V_columns, sgn, y0, tau, uc, slope, damp,
     w_in = 0.0
     w_d = 0.0
     width = tau / panels
-    state = work[0]
     for pnl in range(panels):
         left = pnl * width
         for g in range(nodes.size):

@@ -449,7 +449,7 @@ def substep_work(ph, ws, inertia, sgn, tau, uc, slope):
         return taylor_work(ev.taylor, inertia.damping, ws.flat, 2 * ph.m, sgn, tau, uc, slope, ev.lam_max,
                            ws.taylor)
     return energy_quadrature(ph.prop, ph.rows[OUT_POWER], ph.V[:ph.m], sgn, ws.y, tau, uc, slope,
-                             inertia.damping, ev.lam_max, ws.nodes, ws.form)
+                             inertia.damping, ev.lam_max, ws.node, ws.form)
 
 
 @njit(cache=True, forceinline=True)

@@ -113,7 +113,7 @@ TAYLOR_MAX = 15
 
 
 class Workspace(NamedTuple):
-    """Scratch coordinates of the loop, (m,) complex each (``form`` and ``nodes`` aside)."""
+    """Scratch coordinates of the loop, (m,) complex each (the float arrays aside)."""
 
     y: np.ndarray            # the state in the current phase's eigenbasis
     ynew: np.ndarray         # ... at the end of the (sub)step or at its event
@@ -127,7 +127,7 @@ class Workspace(NamedTuple):
     block_u: np.ndarray      # (2, STEP_BLOCK) float: ... and their u_0, u_1
     block_forms: np.ndarray  # (3 + 2m, STEP_BLOCK) float: scratch of their work forms (the block is
     #                          allocated with energy off too: 8·64·(5 + 4m) bytes)
-    nodes: np.ndarray        # (4, m) complex: the states at the quadrature's nodes
+    node: np.ndarray         # the state at a quadrature node
     taylor: np.ndarray       # (4, (TAYLOR_MAX+2)(k+1)) float: scratch of a (sub)step's Taylor work
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
@@ -250,7 +250,7 @@ def new_workspace(m: int, n: int, dense: int = 0, y: np.ndarray | None = None) -
     return Workspace(y, ynew, work, zero, y.view(np.float64), ynew.view(np.float64), np.zeros(2 * m),
                      np.zeros((2 * m, STEP_BLOCK)), np.zeros((2, STEP_BLOCK)),
                      np.zeros((3 + 2 * m, STEP_BLOCK)),
-                     np.zeros((4, m), complex), np.zeros((4, (TAYLOR_MAX + 2) * (n // 2))),
+                     np.zeros(m, complex), np.zeros((4, (TAYLOR_MAX + 2) * (n // 2))),
                      np.zeros((3, dense, dense)))
 
 
