@@ -1,5 +1,7 @@
 """The energy balance in closed form (the nominal step's work forms): each form against an
 independent integration of the physical state, and whole runs balanced to 1e-9."""
+import math
+
 import numpy as np
 import pytest
 from numba import njit
@@ -8,6 +10,7 @@ from scipy.integrate import solve_ivp
 import rockflex as rf
 from rockflex.engine.energy import (
     QUADRATURE_ANGLES,
+    TAYLOR_ANGLE,
     TAYLOR_REACH,
     block_work,
     energy_quadrature,
@@ -143,14 +146,14 @@ def test_a_block_of_steps_is_its_steps_one_by_one_bit_for_bit(name, p):
 
 def substep_work(hs, step, p, y0, tau, uc, slope, s):
     """The work of a (sub)step off the fast path by the rule the kernel takes for it
-    (kernel.substep_work): closed form by the Taylor rows up to QUADRATURE_ANGLES[0], else
-    Gauss quadrature."""
+    (kernel.substep_work): by the Taylor rows up to TAYLOR_ANGLE, else Gauss quadrature on the
+    exact solution."""
     ph = hs.kernel_arrays()
     m, nk = ph.sizes[p], hs.modes + 1
     lam_max = step.lam_max[p]
-    if 2.0 * lam_max * tau <= QUADRATURE_ANGLES[0]:
+    if 2.0 * lam_max * tau <= TAYLOR_ANGLE:
         return taylor_work(step.taylor[p], hs.damping_diag, np.ascontiguousarray(y0.view(np.float64)), 2 * m,
-                           s, tau, uc, slope, lam_max, np.zeros((4, (TAYLOR_MAX + 2) * nk)))
+                           s, tau, uc, slope, lam_max, np.zeros((2, (TAYLOR_MAX + 2) * nk)))
     gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
     prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
     return energy_quadrature(prop, ph.outputs[p, OUT_POWER, :m], ph.V_columns[p, :m], s, y0, tau, uc, slope,
@@ -162,9 +165,9 @@ def substep_work(hs, step, p, y0, tau, uc, slope, s):
 def test_general_path_work_equals_an_independent_integration(name, p):
     """The energy of a (sub)step off the fast path — after an event, or of a length not the
     nominal one — by the rule its fastest product of coordinates calls for: short ones in
-    closed form by the Taylor rows (a low degree, and the highest near the bound), long ones
-    by 8 Gauss nodes (one panel and several), each against the same DOP853 integration of the
-    physical state."""
+    the Taylor rows (a low degree, a middle one, and the highest near the bound), long ones by
+    8 Gauss nodes on the exact solution (one panel and several), each against the same DOP853
+    integration of the physical state."""
     hs = SYSTEMS[name]()
     ph = hs.kernel_arrays()
     if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
@@ -175,9 +178,10 @@ def test_general_path_work_equals_an_independent_integration(name, p):
     assert lam_max == np.abs(ph.lam[p, :m]).max()
     rng = np.random.default_rng(11 + p)
     scale = np.concatenate([np.full(nk, 1e-3), np.full(nk, 1e-2)])
-    angles = [0.01 * QUADRATURE_ANGLES[0], 0.99 * QUADRATURE_ANGLES[0],
-              0.5 * (QUADRATURE_ANGLES[0] + QUADRATURE_ANGLES[1]), 2.5 * QUADRATURE_ANGLES[1]]
-    assert taylor_order(0.5 * angles[1]) == TAYLOR_MAX
+    angles = [0.01 * TAYLOR_ANGLE, 0.4 * TAYLOR_ANGLE, 0.99 * TAYLOR_ANGLE,
+              0.5 * (TAYLOR_ANGLE + QUADRATURE_ANGLES[1]), 2.5 * QUADRATURE_ANGLES[1]]
+    assert taylor_order(0.5 * angles[2]) == TAYLOR_MAX
+    assert QUADRATURE_ANGLES[0] < TAYLOR_ANGLE < angles[3] < QUADRATURE_ANGLES[1]
     for angle in angles:
         tau = angle / (2.0 * lam_max)
         x0 = rng.standard_normal(n) * scale
@@ -229,6 +233,41 @@ def test_taylor_rows_give_the_exact_solution_s_outputs(name, p):
             scale = np.abs(out).sum(axis=1) * max(np.abs(y).max(), np.abs(y0).max())
             assert np.all(np.abs(poly - exact) <= 1e-13 * scale), (z, t)
     assert len(degrees) > 5
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("p", [REST, ROCK])
+def test_taylor_work_integrates_its_polynomial_exactly(name, p):
+    """taylor_work's damping work, 8 Gauss nodes on the Taylor polynomial, equals the exact
+    integral of the polynomial's square (the Hilbert form of its coefficients,
+    ``τ Σ_i c_i Σ_jl α_ij α_il/(j+l+1)``, summed here term by term with math.fsum) to 1e-14,
+    and its input work the polynomial's exact integral, for turns 2|λ|τ up to TAYLOR_ANGLE:
+    the nodes leave out about 1e-18 (4 nodes would leave 1e-7 at the bound)."""
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
+        pytest.skip("a dense phase has no Taylor rows")
+    step = step_coefficients(hs, 0.01, True)
+    m, nk = ph.sizes[p], hs.modes + 1
+    rows = step.taylor[p].reshape(-1, TAYLOR_MAX + 1, nk)
+    f = rows.shape[0] - 3
+    rng = np.random.default_rng(41 + p)
+    for angle in (0.02, 0.5, 1.2, TAYLOR_ANGLE):
+        tau = angle / (2.0 * step.lam_max[p])
+        y0 = (rng.standard_normal(m) + 1j * rng.standard_normal(m)) * 1e-2
+        uc, slope, s = rng.standard_normal() * 3.0, rng.standard_normal() * 300.0, 1.0 if p == ROCK else 0.0
+        flat = np.ascontiguousarray(y0.view(np.float64))
+        w_in, w_d, _ = taylor_work(step.taylor[p], hs.damping_diag, flat, 2 * m, s, tau, uc, slope,
+                                   step.lam_max[p], np.zeros((2, (TAYLOR_MAX + 2) * nk)))
+        k = taylor_order(0.5 * angle)
+        zv = np.concatenate([flat, np.zeros(f - 2 * m), [uc, slope, s]])
+        alpha = np.einsum("c,cjr->jr", zv, rows)[:k + 1] * (tau ** np.arange(k + 1))[:, None]
+        exact_d = tau * math.fsum(hs.damping_diag[i] * alpha[j, i] * alpha[l, i] / (j + l + 1)
+                                  for i in range(1, nk) for j in range(k + 1) for l in range(k + 1))
+        exact_in = -tau * math.fsum(alpha[j, 0] * (uc / (j + 1) + slope * tau / (j + 2))
+                                    for j in range(k + 1))
+        assert w_d == pytest.approx(exact_d, rel=1e-14, abs=0.0), angle
+        assert w_in == pytest.approx(exact_in, rel=1e-13, abs=1e-15 * abs(exact_d)), angle
 
 
 @pytest.mark.parametrize("name", SYSTEMS)

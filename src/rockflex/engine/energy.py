@@ -1,8 +1,9 @@
 """The energy balance of a run (compiled): the work of the ground and of damping over a
 (sub)step — a nominal step in closed form (the Step's quadratic forms), a (sub)step of any
-other length in closed form too, from the Taylor polynomial of the exact solution (a dense
-phase's, or a long one's, by Gauss quadrature on the exact solution) — and the kinetic energy
-that impacts take.
+other length from the Taylor polynomial of the exact solution (its input work in closed
+form, its damping work by 8 Gauss nodes on the polynomial; a dense phase's, or a long
+one's, by Gauss quadrature on the exact solution) — and the kinetic energy that impacts
+take.
 
 The input power is ``P_in = −ü_g eᵀż`` (``OUT_POWER``), the damping power ``żᵀ C ż``
 with the rocking-phase C's diagonal (the only damping of the modal coordinates); θ̇ has
@@ -21,7 +22,8 @@ from numba import njit
 from .propagation import advance, dot_re, pivot_term
 from .records import TAYLOR_MAX, WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
-__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "TAYLOR_REACH", "taylor_work", "taylor_order",
+__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "TAYLOR_ANGLE", "TAYLOR_REACH", "taylor_work",
+           "taylor_order",
            "energy_quadrature", "node_power", "block_work", "impact_loss", "add_work"]
 
 
@@ -35,51 +37,70 @@ GAUSS_4, GAUSS_8 = _gauss(4), _gauss(8)
 
 QUADRATURE_ANGLES = (1.0, 4.0)
 """The largest turn ``2|λ|_max τ`` [rad] of a product of two coordinates over a (sub)step
-whose work :func:`taylor_work` takes in closed form (a dense phase's: 4 Gauss nodes in one
-panel), and over each panel of 8 nodes beyond it. Measured on random states and ramps of the
-test systems against 16 nodes on 8 panels, the relative error of a (sub)step by 8 nodes is at
-most 3.3e-13 at the second bound, and by 4 nodes 1.3e-6 at the first (Taylor: round-off)."""
+whose work :func:`energy_quadrature` takes by 4 Gauss nodes in one panel (a dense phase's
+short substep), and over each panel of 8 nodes beyond it. Measured on random states and
+ramps of the test systems against 16 nodes on 8 panels, the relative error of a (sub)step by
+8 nodes is at most 3.3e-13 at the second bound, and by 4 nodes 1.3e-6 at the first."""
+
+TAYLOR_ANGLE = 2.0
+"""The largest turn ``2|λ|_max τ`` [rad] over a (sub)step of a diagonal phase whose work
+:func:`taylor_work` takes (beyond it, :func:`energy_quadrature`): a whole nominal step of
+the test systems' full models (``|λ|_max h`` = 0.83 at h = 0.01 s), so an event's substeps
+never fall back on advancing the solution to quadrature nodes."""
 
 TAYLOR_REACH = np.array([0.0] * 3 + [(1e-17 * math.factorial(k + 1) / 2.0) ** (1.0 / (k - 1))
                                      for k in range(3, TAYLOR_MAX + 1)])
 """The largest |λτ| for which the Taylor polynomial of degree K is exact to 1e-17 of its
 terms (index K): beyond the constant and the ramp's first terms, the coefficient of tʲ is
 ``c_2 (λτ)ʲ⁻² 2/j!``, so what degree K leaves out is at most about ``2|λτ|ᴷ⁻¹/(K+1)!`` of c_2."""
-assert TAYLOR_REACH[TAYLOR_MAX] >= 0.5 * QUADRATURE_ANGLES[0]
+assert TAYLOR_REACH[TAYLOR_MAX] >= 0.5 * TAYLOR_ANGLE
 
 _INVERSE = np.array([0.0] + [1.0 / j for j in range(1, TAYLOR_MAX + 3)])
-_HILBERT = np.array([[1.0 / (j + l + 1) for l in range(TAYLOR_MAX + 1)] for j in range(TAYLOR_MAX + 1)])
-"""∫₀¹ sʲ⁺ˡ ds: the damping work of a (sub)step from its velocities' Taylor coefficients."""
+_NODE_WEIGHTS = 0.5 * GAUSS_8[1]
+_NODE_POWERS = np.array([(0.5 * (1.0 + GAUSS_8[0])) ** j for j in range(TAYLOR_MAX + 1)])
+"""The 8 Gauss–Legendre weights on (0, 1) and the powers sʲ of their nodes, (TAYLOR_MAX+1, 8):
+a velocity's value at node g is ``Σ_j α_j s_gʲ``."""
 
 
 @njit(cache=True)
 def taylor_work(rows, damp, flat, n, sgn, tau, uc, slope, lam_max, scratch):
-    """∫ input power, ∫ damping power and |∫ input power| over (0, τ) in closed form, from
-    the Taylor polynomial in t of the exact solution (a diagonal phase; ``rows`` its Taylor
-    rows, :func:`~rockflex.engine.coefficients.taylor_rows`, ``flat`` the state y read as
-    floats, ``n`` = 2m its live parts, ``damp`` the diagonal of C, ``scratch``
-    (4, (TAYLOR_MAX+2)(k+1))). For |λ|τ ≤ 1/2 the polynomial of :func:`taylor_order`'s degree
-    K is the solution to 1e-17 of its terms.
+    """∫ input power, ∫ damping power and |∫ input power| over (0, τ) from the Taylor
+    polynomial in t of the exact solution (a diagonal phase; ``rows`` its Taylor rows,
+    :func:`~rockflex.engine.coefficients.taylor_rows`, ``flat`` the state y read as floats,
+    ``n`` = 2m its live parts, ``damp`` the diagonal of C, ``scratch`` (2, (TAYLOR_MAX+2)(k+1))).
+    For |λ|τ ≤ 1 the polynomial of :func:`taylor_order`'s degree K is the solution to 1e-17
+    of its terms.
 
     The coefficients of tʲ of the input row, P_j, and of each velocity, A_ij, are one product
-    of the rows with ``z = [y, u_c, σ, s]`` (a column of the rows per entry of z, across all
-    coefficients: the compiler vectorizes it). Then, exactly,
-    ``W_in = −Σ_j P_j (u_c τʲ⁺¹/(j+1) + σ τʲ⁺²/(j+2))`` and
-    ``W_d = τ Σ_i c_i Σ_jl α_ij α_il/(j+l+1)`` with ``α_ij = A_ij τʲ`` (the Hilbert matrix
-    of ∫₀¹ sʲ⁺ˡ ds). O((2m+3)(K+1)(k+1)) for the coefficients and O(k K²) for the damping,
-    where Gauss–Legendre evaluated the solution at each node by a series of its own."""
+    of the rows with ``z = [y, u_c, σ, s]`` (a column of the rows per entry of z, two a pass,
+    across all coefficients: the compiler vectorizes it). The input work is then exact,
+    ``W_in = −Σ_j P_j (u_c τʲ⁺¹/(j+1) + σ τʲ⁺²/(j+2))``; the damping work is 8 Gauss–Legendre
+    nodes on the polynomial, ``W_d = τ Σ_i c_i Σ_g w_g (Σ_j α_ij s_gʲ)²`` with ``α_ij = A_ij τʲ``.
+    The damping power is a sum of exponentials whose rates are sums of two eigenvalues, at
+    most ``2|λ|_max τ`` ≤ TAYLOR_ANGLE = 2 over (0, τ), which 8 nodes integrate to about
+    ``(8!)⁴ 2¹⁶/(17 (16!)³)`` ≈ 1e-18 of it: as exact as the polynomial itself, for the
+    8·(K+1) products a velocity where the exact integral of the polynomial (its coefficients'
+    Hilbert form) took (K+1)², and with its 8 sums in registers (two thirds of a full 10-story
+    model's substep went to that form). O((2m+3)(K+1)(k+1)) for the coefficients and O(8 k K)
+    for the damping."""
     nk = damp.size
     k1 = taylor_order(lam_max * tau) + 1
     q = k1 * nk
     f = rows.shape[0] - 3
-    out, pw, a, b = scratch[0], scratch[1], scratch[2], scratch[3]
+    out, pw = scratch[0], scratch[1]
     r_u, r_s, r_p = rows[f], rows[f + 1], rows[f + 2]
-    for i in range(q):                                 # the inputs' terms, then a column per part of y
+    for i in range(q):                                 # the inputs' terms, then the columns of y
         out[i] = r_u[i] * uc + r_s[i] * slope + r_p[i] * sgn
-    for c in range(n):
-        zc, col = flat[c], rows[c]
+    c = 0
+    while c + 1 < n:                                   # two columns a pass: half the stores
+        za, zb, ca, cb = flat[c], flat[c + 1], rows[c], rows[c + 1]
         for i in range(q):
-            out[i] += col[i] * zc
+            out[i] = (out[i] + ca[i] * za) + cb[i] * zb
+        c += 2
+    if c < n:
+        za, ca = flat[c], rows[c]
+        for i in range(q):
+            out[i] += ca[i] * za
     t = 1.0
     for j in range(k1 + 1):                            # τʲ
         pw[j] = t
@@ -87,19 +108,22 @@ def taylor_work(rows, damp, flat, n, sgn, tau, uc, slope, lam_max, scratch):
     w_in = 0.0
     for j in range(k1):
         w_in += out[j * nk] * pw[j + 1] * (uc * _INVERSE[j + 1] + slope * tau * _INVERSE[j + 2])
+    w = _NODE_WEIGHTS
     w_d = 0.0
     for i in range(1, nk):                             # θ̇ (i = 0) has no damping
+        v0 = v1 = v2 = v3 = v4 = v5 = v6 = v7 = 0.0    # the velocity at the 8 nodes
         for j in range(k1):
-            a[j] = out[j * nk + i] * pw[j]
-            b[j] = 0.0
-        for j in range(k1):                            # b = H α, a column of H at a time
-            aj, col = a[j], _HILBERT[j]
-            for l in range(k1):
-                b[l] += col[l] * aj
-        acc = 0.0
-        for j in range(k1):
-            acc += a[j] * b[j]
-        w_d += damp[i] * acc
+            a, s = out[j * nk + i] * pw[j], _NODE_POWERS[j]
+            v0 += a * s[0]
+            v1 += a * s[1]
+            v2 += a * s[2]
+            v3 += a * s[3]
+            v4 += a * s[4]
+            v5 += a * s[5]
+            v6 += a * s[6]
+            v7 += a * s[7]
+        w_d += damp[i] * (w[0] * v0 * v0 + w[1] * v1 * v1 + w[2] * v2 * v2 + w[3] * v3 * v3
+                          + w[4] * v4 * v4 + w[5] * v5 * v5 + w[6] * v6 * v6 + w[7] * v7 * v7)
     return -w_in, tau * w_d, abs(w_in)
 
 

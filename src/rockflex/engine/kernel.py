@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from ..model.hybrid import OUT_MO, OUT_POWER, OUT_ROOF, OUT_SHEAR, OUT_THETA, OUT_THETA_DOT, REST, ROCK
-from .energy import QUADRATURE_ANGLES, add_work, block_work, energy_quadrature, taylor_work
+from .energy import TAYLOR_ANGLE, add_work, block_work, energy_quadrature, taylor_work
 from .events import EVENTS_FULL, GUARD_IMPACT, GUARD_OVERTURN, GUARD_UPLIFT_LEFT, GUARD_UPLIFT_RIGHT, OK
 from .guards import bounce_return, first_crossing, guard, hermite_may_cross
 from .propagation import (
@@ -441,11 +441,11 @@ def finish_substep(ph, c, inertia, buf, p, sgn, tau, uc, slope, u1):
 @njit(cache=True, forceinline=True)
 def substep_work(ph, ws, inertia, sgn, tau, uc, slope):
     """The work of the general path's (sub)step of length τ from the state ``ws.y``
-    (:mod:`.energy`): in closed form by the phase's Taylor rows where its fastest product of
-    two coordinates turns by at most QUADRATURE_ANGLES[0] over it, else (a dense phase, or a
-    longer substep) by Gauss quadrature."""
+    (:mod:`.energy`): by the phase's Taylor rows where its fastest product of two
+    coordinates turns by at most TAYLOR_ANGLE over it, else (a dense phase, or a longer
+    substep) by Gauss quadrature on the exact solution."""
     ev = ph.energy
-    if ph.fastable and 2.0 * ev.lam_max * tau <= QUADRATURE_ANGLES[0]:
+    if ph.fastable and 2.0 * ev.lam_max * tau <= TAYLOR_ANGLE:
         return taylor_work(ev.taylor, inertia.damping, ws.flat, 2 * ph.m, sgn, tau, uc, slope, ev.lam_max,
                            ws.taylor)
     return energy_quadrature(ph.prop, ph.rows[OUT_POWER], ph.V[:ph.m], sgn, ws.y, tau, uc, slope,

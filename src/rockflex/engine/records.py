@@ -106,9 +106,9 @@ numbers, so the compiler runs them across the block in vector lanes, each step's
 order of one step alone — where one step's forms were scalar: without reassociation no sum
 over a step's coordinates can be vectorized."""
 
-TAYLOR_MAX = 15
+TAYLOR_MAX = 19
 """The highest power of t in a (sub)step's Taylor polynomial of the exact solution
-(:func:`~rockflex.engine.energy.taylor_work`), for |λτ| up to 0.5, where it is exact to
+(:func:`~rockflex.engine.energy.taylor_work`), for |λτ| up to 1, where it is exact to
 1e-17 of its terms."""
 
 
@@ -128,7 +128,7 @@ class Workspace(NamedTuple):
     block_forms: np.ndarray  # (3 + 2m, STEP_BLOCK) float: scratch of their work forms (the block is
     #                          allocated with energy off too: 8·64·(5 + 4m) bytes)
     node: np.ndarray         # the state at a quadrature node
-    taylor: np.ndarray       # (4, (TAYLOR_MAX+2)(k+1)) float: scratch of a (sub)step's Taylor work
+    taylor: np.ndarray       # (2, (TAYLOR_MAX+2)(k+1)) float: scratch of a (sub)step's Taylor work
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
 
 
@@ -250,7 +250,7 @@ def new_workspace(m: int, n: int, dense: int = 0, y: np.ndarray | None = None) -
     return Workspace(y, ynew, work, zero, y.view(np.float64), ynew.view(np.float64), np.zeros(2 * m),
                      np.zeros((2 * m, STEP_BLOCK)), np.zeros((2, STEP_BLOCK)),
                      np.zeros((3 + 2 * m, STEP_BLOCK)),
-                     np.zeros(m, complex), np.zeros((4, (TAYLOR_MAX + 2) * (n // 2))),
+                     np.zeros(m, complex), np.zeros((2, (TAYLOR_MAX + 2) * (n // 2))),
                      np.zeros((3, dense, dense)))
 
 
