@@ -38,30 +38,30 @@ SYSTEMS = {
 
 
 @njit
-def block_work_rocking(hold, Q, coupled, block_z, block_u, forms, nb, n, s, acc):
+def block_work_rocking(hold, Q, coupled, block_z, block_u, forms, nb, n, acc):
     """block_work as the kernel calls it in the rocking phase: ``pivoted`` a constant of the
     compiled code. Called from Python with a bool, it would compile an overload for a bool
     that the kernel, compiled later in the same process, then picks over its own: a numba
     cache compiled by this test ran the surrogate's default call 2.8× slower."""
-    block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, s, True, acc)
+    block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, True, acc)
 
 
 @njit
-def block_work_at_rest(hold, Q, coupled, block_z, block_u, forms, nb, n, s, acc):
+def block_work_at_rest(hold, Q, coupled, block_z, block_u, forms, nb, n, acc):
     """block_work as the kernel calls it at rest (see :func:`block_work_rocking`)."""
-    block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, s, False, acc)
+    block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, False, acc)
 
 
 def steps_work(work, step, p, zs, us, s, acc=None):
     """The work (input, damping, gross) of the nominal steps from the states ``zs`` (one row
-    each, read as floats) under the inputs ``us`` (rows u_0, u_1), as one block, added to
-    ``acc`` (zeros by default)."""
+    each, read as floats) under the inputs ``us`` (rows u_0, u_1) about the pivots ``s`` (one,
+    or one a step), as one block, added to ``acc`` (zeros by default)."""
     n, nb = zs.shape[1], zs.shape[0]
-    block_z, block_u = np.zeros((n, STEP_BLOCK)), np.zeros((2, STEP_BLOCK))
-    block_z[:, :nb], block_u[:, :nb] = zs.T, np.asarray(us).T
+    block_z, block_u = np.zeros((n, STEP_BLOCK)), np.zeros((3, STEP_BLOCK))
+    block_z[:, :nb], block_u[:2, :nb], block_u[2, :nb] = zs.T, np.asarray(us).T, s
     acc = np.zeros(4) if acc is None else acc
     forms = np.zeros((3 + n, STEP_BLOCK))
-    work(step.hold[p], step.damping[p], step.coupled[p], block_z, block_u, forms, nb, n, s, acc)
+    work(step.hold[p], step.damping[p], step.coupled[p], block_z, block_u, forms, nb, n, acc)
     return acc
 
 
@@ -124,24 +124,29 @@ def test_nominal_step_work_forms_equal_an_independent_integration(name, p):
 def test_a_block_of_steps_is_its_steps_one_by_one_bit_for_bit(name, p):
     """block_work on a whole block (the kernel's case) and on part of one gives the sums of
     its steps taken one block of one step each, in order, to the bit: each step's forms run
-    across the block's lanes in the order of a step alone."""
+    across the block's lanes in the order of a step alone. Rocking, the block's steps are
+    about either pivot (the kernel's block spans the impacts between runs of fast steps), and
+    its pivot terms are those a step about its pivot alone has."""
     hs = SYSTEMS[name]()
     ph = hs.kernel_arrays()
     step = step_coefficients(hs, 0.01, True)
     n = 2 * ph.sizes[p]
     work = block_work_rocking if p == ROCK else block_work_at_rest
     rng = np.random.default_rng(3 + p)
-    s = -1.0 if p == ROCK else 0.0
     for nb in (STEP_BLOCK, 13):
         zs = rng.standard_normal((nb, n)) * 1e-3
         us = rng.standard_normal((nb, 2)) * 3.0
+        s = rng.choice([-1.0, 1.0], nb) if p == ROCK else np.zeros(nb)
         start = rng.standard_normal(4) * 1e3
         block = steps_work(work, step, p, zs, us, s, start.copy())
         one_by_one = start.copy()
         for k in range(nb):
-            steps_work(work, step, p, zs[k:k + 1], us[k:k + 1], s, one_by_one)
+            steps_work(work, step, p, zs[k:k + 1], us[k:k + 1], s[k], one_by_one)
         assert np.array_equal(block, one_by_one)
         assert not np.array_equal(block[:3], start[:3])
+        if p == ROCK:                                  # the pivot's terms are there
+            flipped = steps_work(work, step, p, zs, us, -s, start.copy())
+            assert not np.array_equal(flipped[:3], block[:3])
 
 
 def substep_work(hs, step, p, y0, tau, uc, slope, s):

@@ -189,56 +189,59 @@ def node_power(power_row, V_columns, damp, y, v):
 
 
 @njit(cache=True)
-def block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, sgn, pivoted, acc):
-    """acc[WORK_INPUT, WORK_DAMPING, WORK_GROSS] += the work of ``nb`` nominal steps, in
-    their order, in closed form: the Step's forms of ``[z, u_0, u_1, s]``
+def block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, pivoted, acc):
+    """acc[WORK_INPUT, WORK_DAMPING, WORK_GROSS] += the work of ``nb`` nominal steps of one
+    phase, in their order, in closed form: the Step's forms of ``[z, u_0, u_1, s]``
     (:func:`~rockflex.engine.coefficients.work_forms`), step k's ``z = [Re y_1, Im y_1, …]``
     (its phase's n live coordinates at its start, the complex y read as floats) in column k
-    of ``block_z`` and its ``u_0, u_1`` in column k of ``block_u``; ``forms`` (3 + n,
-    :data:`~rockflex.engine.records.STEP_BLOCK`) scratch.
+    of ``block_z`` and its ``u_0, u_1`` and pivot s in column k of ``block_u``; ``forms``
+    (3 + n, :data:`~rockflex.engine.records.STEP_BLOCK`) scratch. The steps may come from
+    several runs of fast steps, about either pivot (an impact between them).
 
     A step's input work is ``u_0 p_0 + u_1 p_1`` with ``p = H [z, u, s]`` and its damping
     work ``zᵀQ_zz z + 2 zᵀQ_zu u + uᵀQ_uu u``. An uncoupled phase (rest: its modes'
     velocities are independent) reads Q_zz in its 2×2 diagonal blocks, O(m); a coupled one
-    forms ``v_r = 2 (Q_zu u)_r + Q_rr z_r + 2 Σ_{c<r} Q_rc z_c`` column by column (the lower
-    triangle of the symmetric Q_zz: n(n−1)/2 products a step, where all of it took n²), then
-    ``z·v``. Every loop over
-    the steps is innermost (the vector lanes); each step's sums run over its coordinates in
-    the same order as for one step alone, so each step's numbers are those of the block of
-    that step alone, to the bit. ``pivoted``: False at rest, whose forms' s entries are
-    zero (each s term is then −0.0, the identity of addition:
-    :func:`~rockflex.engine.propagation.pivot_term`); every coefficient is read once a
-    block, outside the loops over its steps."""
+    forms ``v_r = 2 (Q_zu u)_r + Q_rr z_r + 2 Σ_{c<r} Q_rc z_c`` row by row, two columns of
+    Q_zz's lower triangle a pass (the symmetric Q_zz: n(n−1)/2 products a step, where all of
+    it took n²), then ``z·v``. Every loop over the steps is innermost (the vector lanes); each
+    step's sums run over its coordinates in the same order as for one step alone, so each
+    step's numbers are those of the block of that step alone, to the bit. ``pivoted``: False
+    at rest, whose forms' s entries are zero (each s term is then −0.0, the identity of
+    addition: :func:`~rockflex.engine.propagation.pivot_term`); every coefficient is read
+    once a block, outside the loops over its steps."""
     f = hold.shape[1] - 3
     p0, p1, wd = forms[0], forms[1], forms[2]
-    U0, U1 = block_u[0], block_u[1]
+    U0, U1, S = block_u[0], block_u[1], block_u[2]
     h0, h1 = hold[0], hold[1]
     Qf0, Qf1, Qf2 = Q[f], Q[f + 1], Q[f + 2]
-    a0, b0, c0 = hold[0, f], hold[0, f + 1], pivot_term(hold[0, f + 2], sgn, pivoted)
-    a1, b1, c1 = hold[1, f], hold[1, f + 1], pivot_term(hold[1, f + 2], sgn, pivoted)
-    q00, q01, q02 = Qf0[f], Qf0[f + 1], pivot_term(Qf0[f + 2], sgn, pivoted)
-    q11, q12 = Qf1[f + 1], pivot_term(Qf1[f + 2], sgn, pivoted)
-    q22 = pivot_term(pivot_term(Qf2[f + 2], sgn, pivoted), sgn, pivoted)
+    a0, b0, c0 = hold[0, f], hold[0, f + 1], hold[0, f + 2]
+    a1, b1, c1 = hold[1, f], hold[1, f + 1], hold[1, f + 2]
+    q00, q01, q02 = Qf0[f], Qf0[f + 1], Qf0[f + 2]
+    q11, q12, q22 = Qf1[f + 1], Qf1[f + 2], Qf2[f + 2]
     for k in range(nb):                                # the u-only terms
-        u0, u1 = U0[k], U1[k]
-        p0[k] = a0 * u0 + b0 * u1 + c0
-        p1[k] = a1 * u0 + b1 * u1 + c1
-        w = (q00 * u0 + 2.0 * (q01 * u1 + q02)) * u0
-        wd[k] = w + ((q11 * u1 + 2.0 * q12) * u1 + q22)
+        u0, u1, s = U0[k], U1[k], S[k]
+        p0[k] = a0 * u0 + b0 * u1 + pivot_term(c0, s, pivoted)
+        p1[k] = a1 * u0 + b1 * u1 + pivot_term(c1, s, pivoted)
+        w = (q00 * u0 + 2.0 * (q01 * u1 + pivot_term(q02, s, pivoted))) * u0
+        wd[k] = w + ((q11 * u1 + 2.0 * pivot_term(q12, s, pivoted)) * u1
+                     + pivot_term(pivot_term(q22, s, pivoted), s, pivoted))
     if coupled:
         for r in range(n):
-            fr0, fr1, fr2 = Qf0[r], Qf1[r], pivot_term(Qf2[r], sgn, pivoted)
-            q, zr, v = Q[r, r], block_z[r], forms[3 + r]
+            fr0, fr1, fr2 = Qf0[r], Qf1[r], Qf2[r]
+            q, zr, v, row = Q[r, r], block_z[r], forms[3 + r], Q[r]
             for k in range(nb):
-                v[k] = 2.0 * (fr0 * U0[k] + fr1 * U1[k] + fr2) + q * zr[k]
-        for c in range(n):                             # Q_zz's lower triangle, doubled (Q is symmetric)
-            zc, col = block_z[c], Q[c]
-            for r in range(c + 1, n):
-                q, v = 2.0 * col[r], forms[3 + r]
+                v[k] = 2.0 * (fr0 * U0[k] + fr1 * U1[k] + pivot_term(fr2, S[k], pivoted)) + q * zr[k]
+            c = 0                                      # Q_zz's lower triangle, doubled (Q is symmetric)
+            while c + 1 < r:
+                qa, za, qb, zb = 2.0 * row[c], block_z[c], 2.0 * row[c + 1], block_z[c + 1]
                 for k in range(nb):
-                    v[k] += q * zc[k]
-        for r in range(n):
-            zr, v, g0, g1 = block_z[r], forms[3 + r], h0[r], h1[r]
+                    v[k] = (v[k] + qa * za[k]) + qb * zb[k]
+                c += 2
+            if c < r:
+                qa, za = 2.0 * row[c], block_z[c]
+                for k in range(nb):
+                    v[k] += qa * za[k]
+            g0, g1 = h0[r], h1[r]
             for k in range(nb):
                 wd[k] += zr[k] * v[k]
                 p0[k] += g0 * zr[k]
@@ -247,14 +250,14 @@ def block_work(hold, Q, coupled, block_z, block_u, forms, nb, n, sgn, pivoted, a
         for j in range(n >> 1):
             a, b = 2 * j, 2 * j + 1
             qaa, qab, qbb = Q[a, a], Q[a, b], Q[b, b]
-            fa0, fa1, fa2 = Qf0[a], Qf1[a], pivot_term(Qf2[a], sgn, pivoted)
-            fb0, fb1, fb2 = Qf0[b], Qf1[b], pivot_term(Qf2[b], sgn, pivoted)
+            fa0, fa1, fa2 = Qf0[a], Qf1[a], Qf2[a]
+            fb0, fb1, fb2 = Qf0[b], Qf1[b], Qf2[b]
             ga0, gb0, ga1, gb1 = h0[a], h0[b], h1[a], h1[b]
             za, zb = block_z[a], block_z[b]
             for k in range(nb):
-                x, y, u0, u1 = za[k], zb[k], U0[k], U1[k]
-                wd[k] += (x * (qaa * x + 2.0 * (qab * y + fa0 * u0 + fa1 * u1 + fa2))
-                          + y * (qbb * y + 2.0 * (fb0 * u0 + fb1 * u1 + fb2)))
+                x, y, u0, u1, s = za[k], zb[k], U0[k], U1[k], S[k]
+                wd[k] += (x * (qaa * x + 2.0 * (qab * y + fa0 * u0 + fa1 * u1 + pivot_term(fa2, s, pivoted)))
+                          + y * (qbb * y + 2.0 * (fb0 * u0 + fb1 * u1 + pivot_term(fb2, s, pivoted))))
                 p0[k] += ga0 * x + gb0 * y
                 p1[k] += ga1 * x + gb1 * y
     w_in, w_d, w_gross = acc[WORK_INPUT], acc[WORK_DAMPING], acc[WORK_GROSS]

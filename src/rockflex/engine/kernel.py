@@ -144,10 +144,11 @@ def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, 
     p = mode.phase
     ph = phase_views(phases, step, buf, nk, p)
     last = time.size - 1
+    due = 0                                            # fast steps of phase p whose work is due
     while j < last:
         if ph.fastable and not mode.fresh:             # as many fast steps in a row as it takes
-            j, mode, g_prev, r_prev, done = fast_run(ph, contact, step.h, buf, mode, g_prev, r_prev,
-                                                     time, accel, j, p, done)
+            j, mode, g_prev, r_prev, done, due = fast_run(ph, contact, step.h, buf, mode, g_prev, r_prev,
+                                                          time, accel, j, p, done, due)
             if j == last:
                 break
         t0, u0, u1 = time[j], accel[j], accel[j + 1]
@@ -156,6 +157,7 @@ def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, 
         tc = 0.0                                       # time into the step
         while True:
             if mode.phase != p:                        # the phase's views, only when it changes
+                due = add_block_work(ph, buf.workspace, due, p, buf.work)
                 p = mode.phase
                 ph = phase_views(phases, step, buf, nk, p)
             buf.counts[COUNT_GENERAL] += 1
@@ -176,10 +178,12 @@ def run_from(time, accel, phases, contact, inertia, step, buf, j, mode, g_prev, 
             status, n_ev, mode = handle_event(ph, phases, contact, inertia, buf, n_ev, mode, g_ev, at_event,
                                               t_ev, uc, slope, t0 + tc, u0 + slope * tc)
             if status != GO_ON:
+                add_block_work(ph, buf.workspace, due, p, buf.work)
                 return Outcome(status, n_ev, done, status == OK, mode.pivot)
         done = record_sample(buf, y, j, mode.pivot, False, 0.0, 0.0, 0.0, p, ph, contact.lift_accel,
                              time[j + 1], u1)
         j += 1
+    add_block_work(ph, buf.workspace, due, p, buf.work)
     to_state(ph.V, y, x)
     return Outcome(OK, n_ev, done, False, mode.pivot)
 
@@ -194,12 +198,13 @@ def any_nonzero(y):
 
 
 @njit(cache=True)
-def fast_run(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, done):
+def fast_run(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, done, due):
     """Steps j, j+1, … of phase p by :func:`fast_step` and :func:`record_sample` while
     each is nominal and no guard can have fired in it: the loop of the common case, a call
-    of its own apart from the general path. Returns (the first step
-    not taken: refused by the fast path, not nominal, or the record's last sample; the
-    Mode; the guarded output and its rate there; samples done).
+    of its own apart from the general path. ``due``: the steps of phase p in the workspace's
+    block whose work is still to be taken. Returns (the first step not taken: refused by the
+    fast path, not nominal, or the record's last sample; the Mode; the guarded output and
+    its rate there; samples done; the steps whose work is due).
 
     The phase and the energy switch cannot change in a run of fast steps, so the loop
     (:func:`fast_loop`) is compiled once for each of the four cases, each with its own work
@@ -207,27 +212,28 @@ def fast_run(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, done):
     registers (a 2DOF step at rest without energy took 30 ns in it, 25 in its own)."""
     if p == REST:
         if buf.energy:
-            return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, REST, True, done)
-        return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, REST, False, done)
+            return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, REST, True, done, due)
+        return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, REST, False, done, due)
     if buf.energy:
-        return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, ROCK, True, done)
-    return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, ROCK, False, done)
+        return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, ROCK, True, done, due)
+    return fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, ROCK, False, done, due)
 
 
 @njit(cache=True, forceinline=True)
-def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, done):
+def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, done, due):
     """The loop of :func:`fast_run` for phase p (REST or ROCK) with the energy balance on
     or off, both constants where it is inlined. The state and the next one trade places
     after a step instead of being copied (a copy put a second store and load on the chain
     from one step to the next); the state is in ``workspace.y`` again on return. With the
-    energy balance, each step's state and inputs wait in the workspace's block, whose work
-    :func:`~rockflex.engine.energy.block_work` takes when it is full and on return: the
-    phase and the pivot are those of the whole run, and no other work comes between."""
+    energy balance, each step's state, inputs and pivot wait in the workspace's block, whose
+    work :func:`~rockflex.engine.energy.block_work` takes when it is full; the steps left in
+    it on return wait for the next run of fast steps of the phase (:func:`run_from` takes
+    them when the phase changes and at the end). A podium rocks ~7 steps between impacts:
+    a block flushed at each run's end took a call and its loops' set-up for every 7 steps."""
     ws = buf.workspace
     y, flat, flat_new = ws.y, ws.flat, ws.flat_new
     n = 2 * ph.m
     moved = False                                      # the state is in ws.ynew's memory
-    due = 0                                            # steps in the block whose work is due
     last = time.size - 1
     while j < last:
         u0, u1 = accel[j], accel[j + 1]
@@ -241,11 +247,10 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
         if energy:
             for i in range(n):
                 ws.block_z[i, due] = flat[i]
-            ws.block_u[0, due], ws.block_u[1, due] = u0, u1
+            ws.block_u[0, due], ws.block_u[1, due], ws.block_u[2, due] = u0, u1, mode.pivot
             due += 1
             if due == STEP_BLOCK:
-                add_block_work(ph, ws, due, mode.pivot, p, buf.work)
-                due = 0
+                due = add_block_work(ph, ws, due, p, buf.work)
         flat, flat_new = flat_new, flat
         moved = not moved
         y = ws.ynew if moved else ws.y
@@ -253,19 +258,20 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
         done = record_sample(buf, y, j, mode.pivot, True, th1, roof1, vb1, p, ph, c.lift_accel, time[j + 1],
                              u1)
         j += 1
-    if energy and due > 0:
-        add_block_work(ph, ws, due, mode.pivot, p, buf.work)
     if moved:
         copy_into(ws.flat, flat[:n])
-    return j, mode, g_prev, r_prev, done
+    return j, mode, g_prev, r_prev, done, due
 
 
 @njit(cache=True, forceinline=True)
-def add_block_work(ph, ws, due, sgn, p, acc):
-    """The work of the ``due`` steps waiting in the workspace's block, added to ``acc``."""
-    ev = ph.energy
-    block_work(ev.hold, ev.damping, ev.coupled, ws.block_z, ws.block_u, ws.block_forms, due, 2 * ph.m, sgn,
-               p == ROCK, acc)
+def add_block_work(ph, ws, due, p, acc):
+    """The work of the ``due`` steps of phase p waiting in the workspace's block, added to
+    ``acc``; returns 0, the steps then due."""
+    if due > 0:
+        ev = ph.energy
+        block_work(ev.hold, ev.damping, ev.coupled, ws.block_z, ws.block_u, ws.block_forms, due, 2 * ph.m,
+                   p == ROCK, acc)
+    return 0
 
 
 @njit(cache=True, forceinline=True)

@@ -124,9 +124,9 @@ class Workspace(NamedTuple):
     form: np.ndarray         # (2m,) float: scratch of the energy balance (the velocities at a quadrature
     #                          node, an impact's velocities before it)
     block_z: np.ndarray      # (2m, STEP_BLOCK) float: the nominal steps' states (flat) whose work is due
-    block_u: np.ndarray      # (2, STEP_BLOCK) float: ... and their u_0, u_1
+    block_u: np.ndarray      # (3, STEP_BLOCK) float: ... and their u_0, u_1 and pivot s
     block_forms: np.ndarray  # (3 + 2m, STEP_BLOCK) float: scratch of their work forms (the block is
-    #                          allocated with energy off too: 8·64·(5 + 4m) bytes)
+    #                          allocated with energy off too: 8·64·(6 + 4m) bytes)
     node: np.ndarray         # the state at a quadrature node
     taylor: np.ndarray       # (2, (TAYLOR_MAX+2)(k+1)) float: scratch of a (sub)step's Taylor work
     dense: np.ndarray        # (3, N, N) float: scratch of a dense phase's exponential (N its Z's size, or 0)
@@ -248,7 +248,7 @@ def new_workspace(m: int, n: int, dense: int = 0, y: np.ndarray | None = None) -
     y = np.zeros(m, complex) if y is None else y
     ynew, work, zero = (np.zeros(m, complex) for _ in range(3))
     return Workspace(y, ynew, work, zero, y.view(np.float64), ynew.view(np.float64), np.zeros(2 * m),
-                     np.zeros((2 * m, STEP_BLOCK)), np.zeros((2, STEP_BLOCK)),
+                     np.zeros((2 * m, STEP_BLOCK)), np.zeros((3, STEP_BLOCK)),
                      np.zeros((3 + 2 * m, STEP_BLOCK)),
                      np.zeros(m, complex), np.zeros((2, (TAYLOR_MAX + 2) * (n // 2))),
                      np.zeros((3, dense, dense)))
