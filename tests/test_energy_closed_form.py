@@ -202,6 +202,17 @@ def test_general_path_work_equals_an_independent_integration(name, p):
         assert w_abs == abs(w_in)
 
 
+def taylor_case(name, p):
+    """The system, its kernel arrays, its Step at h = 0.01 s and phase p's Taylor rows as
+    (entry of z, power of t, output); skipped for a dense phase, which has none."""
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
+        pytest.skip("a dense phase has no Taylor rows")
+    step = step_coefficients(hs, 0.01, True)
+    return hs, ph, step, step.taylor[p].reshape(-1, TAYLOR_MAX + 1, hs.modes + 1)
+
+
 @pytest.mark.parametrize("name", SYSTEMS)
 @pytest.mark.parametrize("p", [REST, ROCK])
 def test_taylor_rows_give_the_exact_solution_s_outputs(name, p):
@@ -209,16 +220,10 @@ def test_taylor_rows_give_the_exact_solution_s_outputs(name, p):
     picks) give the input row and every velocity of the exact solution that advance gives
     (its φ functions, not a series in t) at times up to the (sub)step's end, for |λτ| from
     1e-6 to the Taylor bound: to round-off of the outputs' scale."""
-    hs = SYSTEMS[name]()
-    ph = hs.kernel_arrays()
-    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
-        pytest.skip("a dense phase has no Taylor rows")
-    step = step_coefficients(hs, 0.01, True)
-    m, nk = ph.sizes[p], hs.modes + 1
+    hs, ph, step, rows = taylor_case(name, p)
+    m, nk, f = ph.sizes[p], hs.modes + 1, rows.shape[0] - 3
     gam = ph.gam_rock[:m] if p == ROCK else np.zeros(m, complex)
     prop = Propagator(ph.lam[p, :m], ph.beta[p, :m], gam, np.zeros((0, 0)), np.zeros((3, 0, 0)))
-    rows = step.taylor[p].reshape(-1, TAYLOR_MAX + 1, nk)
-    f = rows.shape[0] - 3
     out = np.vstack([ph.outputs[p, OUT_POWER, :m][None, :], ph.V[p, nk + 1:, :m]])
     rng = np.random.default_rng(31 + p)
     degrees = set()
@@ -248,14 +253,8 @@ def test_taylor_work_integrates_its_polynomial_exactly(name, p):
     ``τ Σ_i c_i Σ_jl α_ij α_il/(j+l+1)``, summed here term by term with math.fsum) to 1e-14,
     and its input work the polynomial's exact integral, for turns 2|λ|τ up to TAYLOR_ANGLE:
     the nodes leave out about 1e-18 (4 nodes would leave 1e-7 at the bound)."""
-    hs = SYSTEMS[name]()
-    ph = hs.kernel_arrays()
-    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
-        pytest.skip("a dense phase has no Taylor rows")
-    step = step_coefficients(hs, 0.01, True)
-    m, nk = ph.sizes[p], hs.modes + 1
-    rows = step.taylor[p].reshape(-1, TAYLOR_MAX + 1, nk)
-    f = rows.shape[0] - 3
+    hs, ph, step, rows = taylor_case(name, p)
+    m, nk, f = ph.sizes[p], hs.modes + 1, rows.shape[0] - 3
     rng = np.random.default_rng(41 + p)
     for angle in (0.02, 0.5, 1.2, TAYLOR_ANGLE):
         tau = angle / (2.0 * step.lam_max[p])

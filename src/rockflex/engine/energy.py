@@ -45,8 +45,8 @@ ramps of the test systems against 16 nodes on 8 panels, the relative error of a 
 TAYLOR_ANGLE = 2.0
 """The largest turn ``2|λ|_max τ`` [rad] over a (sub)step of a diagonal phase whose work
 :func:`taylor_work` takes (beyond it, :func:`energy_quadrature`): a whole nominal step of
-the test systems' full models (``|λ|_max h`` = 0.83 at h = 0.01 s), so an event's substeps
-never fall back on advancing the solution to quadrature nodes."""
+the section 4 buildings' full models (``|λ|_max h`` = 0.83 at h = 0.01 s), so their events'
+substeps never fall back on advancing the solution to quadrature nodes."""
 
 TAYLOR_REACH = np.array([0.0] * 3 + [(1e-17 * math.factorial(k + 1) / 2.0) ** (1.0 / (k - 1))
                                      for k in range(3, TAYLOR_MAX + 1)])
