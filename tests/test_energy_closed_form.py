@@ -308,6 +308,65 @@ def test_work_forms_are_not_read_past_their_couplings_at_rest():
     assert np.count_nonzero(step.damping[ROCK, :nr, :nr]) > nr * nr // 2
 
 
+def lyapunov_form(ph, p, damping):
+    """The Lyapunov form P (2m, 2m) of phase p's damping in the floats z of its m live
+    coordinates, ``Aᵀ P + P A = −Q_c`` (Q_c the damping power's form), in closed form in the
+    eigenbasis, where ``ẏ_j = λ_j y_j``: the power ``Σ_i c_i Re(v_i·y)²`` is
+    ``½ Re Σ a_jk y_j y_k + ½ Σ b_jk y_j ȳ_k`` (``a = Σ c_i v_i v_iᵀ``, ``b = Σ c_i v_i v_iᴴ``), so
+    P has the entries ``−a_jk/(λ_j + λ_k)`` and ``−b_jk/(λ_j + λ̄_k)``. Built here from the
+    eigenvalues and the velocity rows alone: nothing of the step's quadrature."""
+    m, nk = ph.sizes[p], ph.V.shape[1] // 2
+    lam = ph.lam[p, :m]
+    v = ph.V[p, nk + 1:, :m] * np.sqrt(np.asarray(damping, float)[1:])[:, None]     # θ̇ has none
+    a, b = v.T @ v, v.T @ v.conj()
+    pa = -a / (lam[:, None] + lam[None, :])
+    pb = -b / (lam[:, None] + lam.conj()[None, :])
+    j = np.arange(m)
+    T = np.zeros((m, 2 * m), complex)                  # y = T z
+    T[j, 2 * j], T[j, 2 * j + 1] = 1.0, 1j
+    P = 0.5 * (T.T @ pa @ T).real + 0.5 * (T.T @ pb @ T.conj()).real
+    return 0.5 * (P + P.T)
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("p", [REST, ROCK])
+def test_the_damping_form_satisfies_lyapunov_s_equation(name, p):
+    """The step's damping form, integrated by Gauss–Legendre on the exact solution
+    (coefficients.work_forms), is ``Q_zz = P − Eᵀ P E`` for the Lyapunov form P of the damping
+    in closed form in the eigenbasis (:func:`lyapunov_form`; the free motion's damping work
+    over the step is the drop of zᵀPz): to 1e-12 of Q."""
+    hs = SYSTEMS[name]()
+    ph = hs.kernel_arrays()
+    if (ph.Z_rock if p == ROCK else ph.Z_rest).shape[0] > 0:
+        pytest.skip("a dense phase never takes the fast path")
+    step = step_coefficients(hs, 0.01, True)
+    m = ph.sizes[p]
+    P = lyapunov_form(ph, p, hs.damping_diag)
+    e = step.E[p, :m]
+    E = np.zeros((2 * m, 2 * m))                       # E on the floats: 2×2 blocks [[Re, −Im], [Im, Re]]
+    for i in range(m):
+        E[2 * i:2 * i + 2, 2 * i:2 * i + 2] = [[e[i].real, -e[i].imag], [e[i].imag, e[i].real]]
+    Q = step.damping[p, :2 * m, :2 * m]
+    assert np.abs(P - E.T @ P @ E - Q).max() <= 1e-12 * np.abs(Q).max()
+
+
+def test_the_rest_phase_s_lyapunov_form_is_its_mechanical_energy():
+    """At rest the modes are uncoupled damped oscillators, and the Lyapunov form of their
+    damping is their mechanical energy (Lyapunov's equation has one solution, and the energy
+    solves it: its rate along a free motion is minus the damping power): checked on random
+    states against the model's own kinetic and strain energy, ``½żᵀMż + ½zᵀKz``."""
+    hs = SYSTEMS["foundation-full"]()
+    ph = hs.kernel_arrays()
+    m, nk = ph.sizes[REST], hs.modes + 1
+    P = lyapunov_form(ph, REST, hs.damping_diag)
+    rng = np.random.default_rng(9)
+    for _ in range(4):
+        x = rng.standard_normal(2 * nk) * 1e-2
+        x[0] = x[nk] = 0.0                             # at rest θ = θ̇ = 0
+        z = (ph.W[REST] @ x)[:m].view(np.float64)
+        assert z @ P @ z == pytest.approx(hs.kinetic_energy(x) + hs.potential_energy(x), rel=1e-12)
+
+
 def noise_record(duration, pga, dt=0.01, seed=3):
     rng = np.random.default_rng(seed)
     a = np.convolve(rng.standard_normal(int(duration / dt) + 1), np.hanning(15), "same")
