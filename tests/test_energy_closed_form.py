@@ -344,8 +344,9 @@ def test_the_damping_form_satisfies_lyapunov_s_equation(name, p):
     P = lyapunov_form(ph, p, hs.damping_diag)
     e = step.E[p, :m]
     E = np.zeros((2 * m, 2 * m))                       # E on the floats: 2×2 blocks [[Re, −Im], [Im, Re]]
-    for i in range(m):
-        E[2 * i:2 * i + 2, 2 * i:2 * i + 2] = [[e[i].real, -e[i].imag], [e[i].imag, e[i].real]]
+    j = np.arange(m)
+    E[2 * j, 2 * j] = E[2 * j + 1, 2 * j + 1] = e.real
+    E[2 * j + 1, 2 * j], E[2 * j, 2 * j + 1] = e.imag, -e.imag
     Q = step.damping[p, :2 * m, :2 * m]
     assert np.abs(P - E.T @ P @ E - Q).max() <= 1e-12 * np.abs(Q).max()
 
