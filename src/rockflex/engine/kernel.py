@@ -225,11 +225,14 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
     or off, both constants where it is inlined. The state and the next one trade places
     after a step instead of being copied (a copy put a second store and load on the chain
     from one step to the next); the state is in ``workspace.y`` again on return. With the
-    energy balance, each step's state, inputs and pivot wait in the workspace's block, whose
-    work :func:`~rockflex.engine.energy.block_work` takes when it is full; the steps left in
-    it on return wait for the next run of fast steps of the phase (:func:`run_from` takes
-    them when the phase changes and at the end). A podium rocks ~7 steps between impacts:
-    a block flushed at each run's end took a call and its loops' set-up for every 7 steps."""
+    energy balance, each step's state, inputs and pivot wait in the workspace's
+    block, whose work :func:`~rockflex.engine.energy.block_work` takes when it is full; the
+    steps left in it on return wait for the next run of fast steps of the phase
+    (:func:`run_from` takes them when the phase changes and at the end). A podium rocks ~7
+    steps between impacts: a block flushed at each run's end took a call and its loops'
+    set-up for every 7 steps. The state goes into the block in the step's own pass
+    (:func:`~rockflex.engine.propagation.fast_step_outputs`), which reads it anyway: a loop
+    of its own after the step was the largest piece of the energy's cost at rest."""
     ws = buf.workspace
     y, flat, flat_new = ws.y, ws.flat, ws.flat_new
     n = 2 * ph.m
@@ -241,12 +244,11 @@ def fast_loop(ph, c, h0, buf, mode, g_prev, r_prev, time, accel, j, p, energy, d
         if not is_nominal(h, h0, time[j + 1]):
             break
         taken, mode, g1, r1, th1, roof1, vb1 = fast_step(ph, c, mode, g_prev, r_prev, u0, u1, h,
-                                                         (u1 - u0) / h, p, flat, flat_new)
+                                                         (u1 - u0) / h, p, flat, flat_new, energy,
+                                                         ws.block_z, due)
         if not taken:
             break
         if energy:
-            for i in range(n):
-                ws.block_z[i, due] = flat[i]
             ws.block_u[0, due], ws.block_u[1, due], ws.block_u[2, due] = u0, u1, mode.pivot
             due += 1
             if due == STEP_BLOCK:
@@ -298,21 +300,24 @@ def is_nominal(h, h0, t1):
 
 
 @njit(cache=True, forceinline=True)
-def fast_step(ph, c, mode, g_prev, r_prev, u0, u1, h, slope, p, flat, flat_new):
+def fast_step(ph, c, mode, g_prev, r_prev, u0, u1, h, slope, p, flat, flat_new, keep, block, col):
     """A whole nominal step by its precomputed coefficients from the state ``flat`` (y read as
     floats) to ``flat_new``, taken when no guard can have fired in it; the caller makes
-    ``flat_new`` the state (and takes its work). Returns (taken,
+    ``flat_new`` the state (and takes its work). With ``keep`` (a constant where it is
+    inlined: the energy balance is on) the starting state goes into column ``col`` of
+    ``block``, in the step's own pass. Returns (taken,
     Mode, the guarded output and its rate at the end (carried to the next step), θ, roof
     displacement, base shear at the end)."""
     rows, nv = ph.rows, ph.nominal
     sgn, armed = mode.pivot, mode.armed
     if p == REST:
         suspect, armed, g1, r1, roof1, vb1 = fast_rest_outputs(nv, rows, c, armed, sgn, g_prev, r_prev,
-                                                               flat, flat_new, u0, u1, h, slope)
+                                                               flat, flat_new, u0, u1, h, slope, keep, block,
+                                                               col)
         th1 = 0.0
     else:
         suspect, g1, r1, roof1, vb1 = fast_rock_outputs(nv, rows, c, sgn, g_prev, r_prev, flat, flat_new,
-                                                        u0, u1, h)
+                                                        u0, u1, h, keep, block, col)
         th1 = g1
     mode = Mode(mode.phase, sgn, mode.fresh, mode.lifted, armed)
     if suspect:
@@ -323,13 +328,15 @@ def fast_step(ph, c, mode, g_prev, r_prev, u0, u1, h, slope, p, flat, flat_new):
 
 
 @njit(cache=True, forceinline=True)
-def fast_rest_outputs(nv, rows, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, slope):
+def fast_rest_outputs(nv, rows, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u1, h, slope, keep, block,
+                      col):
     """The nominal step at rest (ynew ← the state after it; both read as floats, as
     :func:`~rockflex.engine.propagation.fast_step_outputs` takes them): (suspect: an uplift guard
     may have fired in it, armed, M_o and Ṁ_o, roof displacement, base shear at the end).
     Disarmed uplift guards re-arm once both are below zero at a step's end."""
     mo1, dmo1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew, rows[OUT_MO],
-                                              nv.mo_rate, rows[OUT_ROOF], rows[OUT_SHEAR], False)
+                                              nv.mo_rate, rows[OUT_ROOF], rows[OUT_SHEAR], False, keep, block,
+                                              col)
     mo1 += c.mo_ground * u1
     dmo1 += nv.mo_rate_beta * u1 + c.mo_ground * slope
     m_r = c.m_r
@@ -344,12 +351,12 @@ def fast_rest_outputs(nv, rows, c, armed, sgn, mo_prev, dmo_prev, y, ynew, u0, u
 
 
 @njit(cache=True, forceinline=True)
-def fast_rock_outputs(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h):
+def fast_rock_outputs(nv, rows, c, sgn, th_prev, thd_prev, y, ynew, u0, u1, h, keep, block, col):
     """The nominal step rocking (ynew ← the state after it; read as floats): (suspect: the impact or
     overturning guard may have fired in it, θ, θ̇, roof displacement, base shear at the end)."""
     th1, thd1, roof1, vb1 = fast_step_outputs(nv.E, nv.C0, nv.C1, nv.CC, sgn, y, u0, u1, ynew,
                                               rows[OUT_THETA], rows[OUT_THETA_DOT], rows[OUT_ROOF],
-                                              rows[OUT_SHEAR], True)
+                                              rows[OUT_SHEAR], True, keep, block, col)
     bound = c.theta_bound
     suspect = (-sgn * th1 > 0.0 or sgn * th1 - bound > 0.0
                or hermite_may_cross(-sgn * th_prev, -sgn * thd_prev, -sgn * th1, -sgn * thd1, h)

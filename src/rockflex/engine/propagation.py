@@ -282,12 +282,15 @@ def to_modal(W_columns, x, y):
 
 
 @njit(cache=True)
-def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd, pivoted):
+def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd, pivoted, keep, block, col):
     """One nominal step (out ← E y + C0 u_0 + C1 u_1 + s CC) and four outputs Re(r·out),
     in one pass; ``y`` and ``out`` are the coordinates read as floats, (2m,)
     ``[Re y_1, Im y_1, …]``. ``pivoted`` (a constant where it is inlined): False at rest,
     whose s and CC are zero — the term is left out (:func:`pivot_term`), two loads and two
-    products a coordinate.
+    products a coordinate. ``keep`` (a constant there too): y also into column ``col`` of
+    ``block`` (2m, ·), the energy balance's block of steps, from the registers the step
+    reads it into (a copy after the step took 3 ns a 2DOF step at rest, 11 ns the full
+    model's).
 
     Written in real arithmetic: a complex coefficient times a real input is two products,
     where complex arithmetic would multiply by its zero imaginary part too (the same sums in
@@ -302,6 +305,9 @@ def fast_step_outputs(E, C0, C1, CC, sgn, y, u0, u1, out, ra, rb, rc, rd, pivote
     for i in range(E.size):
         e, p, q = E[i], C0[i], C1[i]
         zr, zi = y[2 * i], y[2 * i + 1]
+        if keep:                                       # the step's start state, into its block column
+            block[2 * i, col] = zr
+            block[2 * i + 1, col] = zi
         vr = e.real * zr - e.imag * zi + p.real * u0 + q.real * u1 + pivot_term(CC[i].real, sgn, pivoted)
         vi = e.real * zi + e.imag * zr + p.imag * u0 + q.imag * u1 + pivot_term(CC[i].imag, sgn, pivoted)
         out[2 * i] = vr

@@ -55,7 +55,8 @@ def rest_prefix(time, accel, starts, E, C0, C1, CC, row_mo, rate_mo, row_roof, r
                 break
             u0, u1 = accel[k], accel[k + 1]
             o_mo, o_rate, o_roof, o_shear = fast_step_outputs(E, C0, C1, CC, 0.0, y, u0, u1, ynew, row_mo,
-                                                              rate_mo, row_roof, row_shear, False)
+                                                              rate_mo, row_roof, row_shear, False, False,
+                                                              series, 0)
             y, ynew = ynew, y
             if j & (FLUSH_INTERVAL - 1) == FLUSH_INTERVAL - 1:    # as record_sample flushes y
                 flush_tiny_pairs(y)
