@@ -5,6 +5,7 @@ pulses", J. Eng. Mech. 127(5): their closed-form boundary of overturning without
 equations (tests/zhang_makris.py, solve_ivp, nothing of rockflex), for one-sine (type-a)
 and one-cosine (type-b) pulses. The rockflex system is a near-rigid podium, which rocks as
 their block (tests/test_engine.py)."""
+import importlib
 import json
 import math
 
@@ -187,3 +188,32 @@ def test_surely_safe_implies_the_free_motion_verdict_safe():
         agree += int((sure & exact).sum())
         total += int(exact.sum())
     assert total > 0 and agree >= 0.8 * total
+
+
+
+@pytest.mark.parametrize("kind, ratio, amplitude", [("type-b", 2.0, 5.0), ("type-a", 6.0, 2.0)])
+def test_tail_written_into_the_run_series_as_joined_by_copies(monkeypatch, kind, ratio, amplitude):
+    """A kept series has room for the first tail of zero input, whose run writes its states
+    in place (one tail: the run's own array is the series, nothing copied); longer tails are
+    joined on by copies. The series, events and work are those of every piece joined by
+    copies (the run given no room), to the bit."""
+    sim = importlib.import_module("rockflex.simulate")       # the module (rf.simulate is the function)
+    integrate, made = sim._integrate, []
+
+    def recorded(*a, **k):
+        made.append(integrate(*a, **k))
+        return made[-1]
+
+    monkeypatch.setattr(sim, "_integrate", recorded)
+    kept = _run(kind, ratio, amplitude, series=True, energy=True)
+    first_tail = ov.first_tail(sim.model_system(POD, "full"))
+    assert kept.tail_duration > 0
+    assert (kept._series[0] is made[0][1].series) == (kept.tail_duration == first_tail)
+    monkeypatch.setattr(sim, "_integrate", lambda *a, spare=0, **k: integrate(*a, spare=0, **k))
+    copied = _run(kind, ratio, amplitude, series=True, energy=True)
+    assert copied.tail_duration == kept.tail_duration
+    for name in ("time", "theta", "theta_dot", "q", "pivot"):
+        assert np.array_equal(getattr(kept, name), getattr(copied, name)), name
+    assert [(e.time, e.kind, e.pivot) for e in kept.events] == [(e.time, e.kind, e.pivot)
+                                                                for e in copied.events]
+    assert kept.energy == copied.energy

@@ -473,8 +473,10 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     theta_bound = overturning_rule.bound(hs, rule)
     lift = contact_model.lift_off_acceleration(hs.system)
     tail, decided_by = 0.0, None
-    # ``first``: the record's run already made (a sweep's batch, continued here by its tail)
-    out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift) if first is None else first
+    # ``first``: the record's run already made (a sweep's batch, continued here by its tail);
+    # a series kept under the free-motion rule has room for its first tail (no copy to join it)
+    spare = int(math.ceil(overturning_rule.first_tail(hs) / h0)) if series and rule == "free-motion" else 0
+    out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift, spare=spare) if first is None else first
     if rule == "free-motion":
         out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, series, energy,
                                                              theta_bound, lift, out, notes)
@@ -772,6 +774,7 @@ def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, o
     tail_next = overturning_rule.first_tail(hs)
     parts = [out]
     done = 0                                             # tail samples appended so far
+    inside = 0                                           # tail pieces written into the run's own series
     for attempt in range(overturning_rule.TAIL_DOUBLINGS + 2):
         outcome, buf = parts[-1]
         if outcome.overturned:                           # |θ| reached the bound
@@ -793,22 +796,30 @@ def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, o
         piece_t = t[-1] + np.arange(done, total + 1) * h0    # from the last sample done
         piece_a = np.zeros(piece_t.size)
         piece_a[0] = a[-1] if done == 0 else 0.0
+        into = None
+        first = parts[0][1]
+        row = t.size - 1 + done                          # the row of the piece's first sample
+        if series and inside == len(parts) - 1 and row + piece_t.size <= first.series.shape[0]:
+            into = (first.series[row:row + piece_t.size], first.series_pivot[row:row + piece_t.size])
+            inside += 1
         parts.append(_integrate(hs, piece_t, piece_a, h0, series, energy, theta_bound, lift,
-                                start=(buf.workspace.y, outcome.pivot)))
+                                start=(buf.workspace.y, outcome.pivot), into=into))
         done = total
     if tail > 0.0:
         tt = np.concatenate([t, t[-1] + np.arange(1, done + 1) * h0])
         record = Record(tt, np.concatenate([np.asarray(record.acceleration), np.zeros(done)]),
                         name=record.name, event=record.event, station=record.station)
         t = tt
-        out = _joined(parts)
+        out = _joined(parts, inside)
     return out, record, t, tail, decided_by
 
 
-def _joined(parts):
+def _joined(parts, inside=0):
     """One run's outputs from a run and the pieces that continued it (each starting at the
     last sample of the one before): peaks over all, counts and work summed, the events and
-    series end to end, the last piece's state and outcome."""
+    series end to end, the last piece's state and outcome. The first ``inside`` pieces wrote
+    their series into the run's own, past its samples (each piece's first sample over the
+    last of the one before, the same state): only the pieces after them are copied on."""
     outcomes, bufs = zip(*parts)
     first, last = bufs[0], bufs[-1]
     peaks = np.array([b.peaks for b in bufs])
@@ -820,11 +831,12 @@ def _joined(parts):
     events = type(first.events)(*(np.concatenate([getattr(e, f)[:n] for e, n in ev])
                                   for f in first.events._fields))
     n_samples = outcomes[0].n_samples + sum(o.n_samples - 1 for o in outcomes[1:])
-    if first.store:
-        series = np.concatenate([first.series[:outcomes[0].n_samples]]
-                                + [b.series[1:o.n_samples] for o, b in zip(outcomes[1:], bufs[1:])])
-        pivots = np.concatenate([first.series_pivot[:outcomes[0].n_samples]]
-                                + [b.series_pivot[1:o.n_samples] for o, b in zip(outcomes[1:], bufs[1:])])
+    if first.store and inside < len(parts) - 1:
+        n_in = outcomes[0].n_samples + sum(o.n_samples - 1 for o in outcomes[1:1 + inside])
+        rest = list(zip(outcomes[1 + inside:], bufs[1 + inside:]))
+        series = np.concatenate([first.series[:n_in]] + [b.series[1:o.n_samples] for o, b in rest])
+        pivots = np.concatenate([first.series_pivot[:n_in]]
+                                + [b.series_pivot[1:o.n_samples] for o, b in rest])
     else:
         series, pivots = first.series, first.series_pivot
     buf = last._replace(series=series, series_pivot=pivots, events=events, peaks=joined_peaks,
@@ -832,18 +844,23 @@ def _joined(parts):
     return outcomes[-1]._replace(n_events=sum(o.n_events for o in outcomes), n_samples=n_samples), buf
 
 
-def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_accel, start=None):
+def _integrate(hs: HybridSystem, t, a, h0, series, energy, theta_bound, lift_accel, start=None, spare=0,
+               into=None):
     """One call of the compiled integrator (repeated with more room for events if they
     overflow): its :class:`~rockflex.engine.records.Outcome` and the
     :class:`~rockflex.engine.records.Buffers` it filled; ``start``: ``(y, pivot)`` to continue
-    a run from (its state in the eigenbasis of the phase of ``pivot``), None from rest."""
+    a run from (its state in the eigenbasis of the phase of ``pivot``), None from rest. A kept
+    series has ``spare`` rows past the record's samples, or is written into ``into``
+    (``(states, pivots)``, rows of another run's series: a tail that continues it)."""
     phases = hs.kernel_arrays()
     contact, inertia = contact_record(hs, theta_bound, lift_accel), inertia_record(hs)
     step = step_coefficients(hs, h0, energy)
     cap = 1024 + t.size // 4              # events; grown (and the run repeated) if too few
     while True:
-        buf = empty_buffers(t.size, phases.lam.shape[1], hs.state_size, cap, bool(series), bool(energy),
-                            dense_size(phases))
+        buf = empty_buffers(t.size + spare if into is None else 1, phases.lam.shape[1], hs.state_size, cap,
+                            bool(series), bool(energy), dense_size(phases))
+        if into is not None:
+            buf = buf._replace(series=into[0], series_pivot=into[1])
         if start is not None:
             buf.workspace.y[:] = start[0]
             buf = buf._replace(start_pivot=float(start[1]))
