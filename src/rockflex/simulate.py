@@ -796,11 +796,10 @@ def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, o
         piece_t = t[-1] + np.arange(done, total + 1) * h0    # from the last sample done
         piece_a = np.zeros(piece_t.size)
         piece_a[0] = a[-1] if done == 0 else 0.0
-        into = None
-        first = parts[0][1]
-        row = t.size - 1 + done                          # the row of the piece's first sample
-        if series and inside == len(parts) - 1 and row + piece_t.size <= first.series.shape[0]:
-            into = (first.series[row:row + piece_t.size], first.series_pivot[row:row + piece_t.size])
+        # into the run's own series where it fits (only the first: each tail is longer)
+        own, row, into = parts[0][1], t.size - 1 + done, None   # row: the piece's first sample's
+        if series and row + piece_t.size <= own.series.shape[0]:
+            into = (own.series[row:row + piece_t.size], own.series_pivot[row:row + piece_t.size])
             inside += 1
         parts.append(_integrate(hs, piece_t, piece_a, h0, series, energy, theta_bound, lift,
                                 start=(buf.workspace.y, outcome.pivot), into=into))
