@@ -10,11 +10,13 @@ from scipy.integrate import solve_ivp
 import rockflex as rf
 from rockflex.engine.energy import (
     QUADRATURE_ANGLES,
+    SIX_NODE_ANGLE,
     TAYLOR_ANGLE,
     TAYLOR_REACH,
     block_work,
     energy_quadrature,
     impact_loss,
+    ramp_gauss_error,
     taylor_order,
     taylor_work,
 )
@@ -252,11 +254,12 @@ def test_taylor_work_integrates_its_polynomial_exactly(name, p):
     integral of the polynomial's square (the Hilbert form of its coefficients,
     ``τ Σ_i c_i Σ_jl α_ij α_il/(j+l+1)``, summed here term by term with math.fsum) to 1e-14,
     and its input work the polynomial's exact integral, for turns 2|λ|τ up to TAYLOR_ANGLE:
-    the nodes leave out about 1e-18 (4 nodes would leave 1e-7 at the bound)."""
+    the nodes leave out about 2e-17 (4 nodes would leave 1e-7 at the bound), and 6 nodes up to
+    SIX_NODE_ANGLE no more (both sides of it are tried)."""
     hs, ph, step, rows = taylor_case(name, p)
     m, nk, f = ph.sizes[p], hs.modes + 1, rows.shape[0] - 3
     rng = np.random.default_rng(41 + p)
-    for angle in (0.02, 0.5, 1.2, TAYLOR_ANGLE):
+    for angle in (0.02, 0.999 * SIX_NODE_ANGLE, 1.001 * SIX_NODE_ANGLE, 0.5, 1.2, TAYLOR_ANGLE):
         tau = angle / (2.0 * step.lam_max[p])
         y0 = (rng.standard_normal(m) + 1j * rng.standard_normal(m)) * 1e-2
         uc, slope, s = rng.standard_normal() * 3.0, rng.standard_normal() * 300.0, 1.0 if p == ROCK else 0.0
@@ -272,6 +275,27 @@ def test_taylor_work_integrates_its_polynomial_exactly(name, p):
                                     for j in range(k + 1))
         assert w_d == pytest.approx(exact_d, rel=1e-14, abs=0.0), angle
         assert w_in == pytest.approx(exact_in, rel=1e-13, abs=1e-15 * abs(exact_d)), angle
+
+
+@pytest.mark.parametrize("n", [4, 5, 6])
+@pytest.mark.parametrize("z", [0.5, 1.0])
+def test_ramp_gauss_error_bounds_the_rule_s_error(n, z):
+    """energy.ramp_gauss_error, the estimate that sets how short a substep takes 6 Gauss
+    nodes (SIX_NODE_ANGLE), against the rule's own error on ∫₀¹ p(s)² ds, p the response to a
+    ramp, ``Re 2(e^{zs} − 1 − zs)/z²``, measured beside 40 nodes where it is large enough for
+    double precision, for z real (the worst: within 1.2–1.6× of the estimate) and of six
+    phases (a decaying oscillation; each at most 1.6× it)."""
+    def rule(k, zc):
+        x, w = np.polynomial.legendre.leggauss(k)
+        s = 0.5 * (1.0 + x)
+        return 0.5 * np.dot(w, (2.0 * (np.exp(zc * s) - 1.0 - zc * s) / zc ** 2).real ** 2)
+
+    for phase in (0.0, 0.6, 1.2, 1.9, 2.5, 3.1):
+        zc = z * np.exp(1j * phase)
+        measured = abs(rule(n, zc) - rule(40, zc)) / rule(40, zc)
+        assert measured < 1.6 * ramp_gauss_error(n, z), (phase, measured)
+        if phase == 0.0:
+            assert measured > 1.2 * ramp_gauss_error(n, z)
 
 
 @pytest.mark.parametrize("name", SYSTEMS)

@@ -1,9 +1,9 @@
 """The energy balance of a run (compiled): the work of the ground and of damping over a
 (sub)step — a nominal step in closed form (the Step's quadratic forms), a (sub)step of any
 other length from the Taylor polynomial of the exact solution (its input work in closed
-form, its damping work by 8 Gauss nodes on the polynomial; a dense phase's, or a long
-one's, by Gauss quadrature on the exact solution) — and the kinetic energy that impacts
-take.
+form, its damping work by 8 Gauss nodes on the polynomial, 6 on a short one; a dense
+phase's, or a long one's, by Gauss quadrature on the exact solution) — and the kinetic
+energy that impacts take.
 
 The input power is ``P_in = −ü_g eᵀż`` (``OUT_POWER``), the damping power ``żᵀ C ż``
 with the rocking-phase C's diagonal (the only damping of the modal coordinates); θ̇ has
@@ -22,8 +22,8 @@ from numba import njit
 from .propagation import advance, dot_re, pivot_term
 from .records import TAYLOR_MAX, WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
-__all__ = ["GAUSS_4", "GAUSS_8", "QUADRATURE_ANGLES", "TAYLOR_ANGLE", "TAYLOR_REACH", "taylor_work",
-           "taylor_order",
+__all__ = ["GAUSS_4", "GAUSS_6", "GAUSS_8", "QUADRATURE_ANGLES", "TAYLOR_ANGLE", "TAYLOR_REACH",
+           "SIX_NODE_ANGLE", "ramp_gauss_error", "taylor_work", "taylor_order",
            "energy_quadrature", "node_power", "block_work", "impact_loss", "add_work"]
 
 
@@ -32,8 +32,9 @@ def _gauss(n):
     return np.ascontiguousarray(nodes), np.ascontiguousarray(weights)
 
 
-GAUSS_4, GAUSS_8 = _gauss(4), _gauss(8)
-"""Gauss–Legendre rules on [−1, 1] (nodes, weights) of the general path's quadrature."""
+GAUSS_4, GAUSS_6, GAUSS_8 = _gauss(4), _gauss(6), _gauss(8)
+"""Gauss–Legendre rules on [−1, 1] (nodes, weights) of the general path's quadrature and of
+:func:`taylor_work`'s damping."""
 
 QUADRATURE_ANGLES = (1.0, 4.0)
 """The largest turn ``2|λ|_max τ`` [rad] of a product of two coordinates over a (sub)step
@@ -55,14 +56,37 @@ terms (index K): beyond the constant and the ramp's first terms, the coefficient
 ``c_2 (λτ)ʲ⁻² 2/j!``, so what degree K leaves out is at most about ``2|λτ|ᴷ⁻¹/(K+1)!`` of c_2."""
 assert TAYLOR_REACH[TAYLOR_MAX] >= 0.5 * TAYLOR_ANGLE
 
+
+
+def ramp_gauss_error(n, z):
+    """The relative error of n Gauss–Legendre nodes on ``∫₀¹ p(s)² ds`` for the response to a
+    ramp over a turn z = |λτ|, ``p(s) = 2(e^{zs} − 1 − zs)/z² = Σ_{j≥2} 2 zʲ⁻² sʲ/j!``: of a
+    substep's terms, the one whose coefficients fall off slowest (:data:`TAYLOR_REACH`). The
+    rule's remainder ``f⁽²ⁿ⁾(ξ) (n!)⁴/((2n+1) ((2n)!)³)`` with the leading term of f = p²,
+    ``4 z²ⁿ⁻⁴ (4ⁿ − 2 − 4n) s²ⁿ/(2n)!`` (the sum of ``1/(j! l!)`` over j + l = 2n, j, l ≥ 2), over
+    ``∫p² ≈ 1/5``. Computed in 50 digits (mpmath), the error is at most 1.6× this estimate for
+    5, 6 and 8 nodes at z ≤ 1, and at most 1.1× it at SIX_NODE_ANGLE for complex z of any
+    phase (benchmarks/RESULTS-engine.md)."""
+    return (20.0 * z ** (2 * n - 4) * (4 ** n - 2 - 4 * n) * math.factorial(n) ** 4
+            / ((2 * n + 1) * math.factorial(2 * n) ** 3))
+
+
+SIX_NODE_ANGLE = 2.0 * (ramp_gauss_error(8, 0.5 * TAYLOR_ANGLE) / ramp_gauss_error(6, 1.0)) ** (1.0 / 8)
+"""The largest turn ``2|λ|_max τ`` [rad] (≈ 0.37) over which :func:`taylor_work` takes the
+damping work by 6 Gauss nodes instead of 8: there they leave out no more than 8 leave out at
+TAYLOR_ANGLE (about 2e-17 of it, :func:`ramp_gauss_error`). Three quarters of the substeps of
+a podium's full model between its chattering impacts are this short (under the noise record)."""
+
 _INVERSE = np.array([0.0] + [1.0 / j for j in range(1, TAYLOR_MAX + 3)])
 _NODE_WEIGHTS = 0.5 * GAUSS_8[1]
 _NODE_POWERS = np.array([(0.5 * (1.0 + GAUSS_8[0])) ** j for j in range(TAYLOR_MAX + 1)])
-"""The 8 Gauss–Legendre weights on (0, 1) and the powers sʲ of their nodes, (TAYLOR_MAX+1, 8):
-a velocity's value at node g is ``Σ_j α_j s_gʲ``."""
+_NODE_WEIGHTS_6 = 0.5 * GAUSS_6[1]
+_NODE_POWERS_6 = np.array([(0.5 * (1.0 + GAUSS_6[0])) ** j for j in range(TAYLOR_MAX + 1)])
+"""The 8 (and 6) Gauss–Legendre weights on (0, 1) and the powers sʲ of their nodes,
+(TAYLOR_MAX+1, 8): a velocity's value at node g is ``Σ_j α_j s_gʲ``."""
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def taylor_work(rows, damp, flat, n, sgn, tau, uc, slope, lam_max, scratch):
     """∫ input power, ∫ damping power and |∫ input power| over (0, τ) from the Taylor
     polynomial in t of the exact solution (a diagonal phase; ``rows`` its Taylor rows,
@@ -77,12 +101,17 @@ def taylor_work(rows, damp, flat, n, sgn, tau, uc, slope, lam_max, scratch):
     ``W_in = −Σ_j P_j (u_c τʲ⁺¹/(j+1) + σ τʲ⁺²/(j+2))``; the damping work is 8 Gauss–Legendre
     nodes on the polynomial, ``W_d = τ Σ_i c_i Σ_g w_g (Σ_j α_ij s_gʲ)²`` with ``α_ij = A_ij τʲ``.
     The damping power is a sum of exponentials whose rates are sums of two eigenvalues, at
-    most ``2|λ|_max τ`` ≤ TAYLOR_ANGLE = 2 over (0, τ), which 8 nodes integrate to about
-    ``(8!)⁴ 2¹⁶/(17 (16!)³)`` ≈ 1e-18 of it: as exact as the polynomial itself, for the
-    8·(K+1) products a velocity where the exact integral of the polynomial (its coefficients'
-    Hilbert form) took (K+1)², and with its 8 sums in registers (two thirds of a full 10-story
-    model's substep went to that form). O((2m+3)(K+1)(k+1)) for the coefficients and O(8 k K)
-    for the damping."""
+    most ``2|λ|_max τ`` ≤ TAYLOR_ANGLE = 2 over (0, τ), which 8 nodes integrate to about 2e-17
+    of it (the response to the ramp, :func:`ramp_gauss_error`, 3.4e-17 in 50 digits): as exact
+    as the polynomial itself, for the 8·(K+1) products a velocity where the exact integral of
+    the polynomial (its coefficients' Hilbert form) took (K+1)², and with its 8 sums in
+    registers (two thirds of a full 10-story model's substep went to that form). A substep
+    that turns by at most SIX_NODE_ANGLE takes 6 nodes, which leave out no more there.
+    O((2m+3)(K+1)(k+1)) for the coefficients and O(8 k K) for the damping.
+
+    Each product and the sum it goes into are one fused multiply-add where the machine has one
+    (``fastmath={"contract"}``, and no other licence: every sum keeps its order): one rounding
+    where there were two."""
     nk = damp.size
     k1 = taylor_order(lam_max * tau) + 1
     q = k1 * nk
@@ -108,8 +137,23 @@ def taylor_work(rows, damp, flat, n, sgn, tau, uc, slope, lam_max, scratch):
     w_in = 0.0
     for j in range(k1):
         w_in += out[j * nk] * pw[j + 1] * (uc * _INVERSE[j + 1] + slope * tau * _INVERSE[j + 2])
-    w = _NODE_WEIGHTS
     w_d = 0.0
+    if 2.0 * lam_max * tau <= SIX_NODE_ANGLE:          # a short substep: 6 nodes do
+        w = _NODE_WEIGHTS_6
+        for i in range(1, nk):
+            v0 = v1 = v2 = v3 = v4 = v5 = 0.0
+            for j in range(k1):
+                a, s = out[j * nk + i] * pw[j], _NODE_POWERS_6[j]
+                v0 += a * s[0]
+                v1 += a * s[1]
+                v2 += a * s[2]
+                v3 += a * s[3]
+                v4 += a * s[4]
+                v5 += a * s[5]
+            w_d += damp[i] * (w[0] * v0 * v0 + w[1] * v1 * v1 + w[2] * v2 * v2 + w[3] * v3 * v3
+                              + w[4] * v4 * v4 + w[5] * v5 * v5)
+        return -w_in, tau * w_d, abs(w_in)
+    w = _NODE_WEIGHTS
     for i in range(1, nk):                             # θ̇ (i = 0) has no damping
         v0 = v1 = v2 = v3 = v4 = v5 = v6 = v7 = 0.0    # the velocity at the 8 nodes
         for j in range(k1):
