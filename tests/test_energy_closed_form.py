@@ -254,7 +254,7 @@ def test_taylor_work_integrates_its_polynomial_exactly(name, p):
     integral of the polynomial's square (the Hilbert form of its coefficients,
     ``τ Σ_i c_i Σ_jl α_ij α_il/(j+l+1)``, summed here term by term with math.fsum) to 1e-14,
     and its input work the polynomial's exact integral, for turns 2|λ|τ up to TAYLOR_ANGLE:
-    the nodes leave out about 2e-17 (4 nodes would leave 1e-7 at the bound), and 6 nodes up to
+    the nodes leave out about 2e-17 (4 nodes would leave 4e-6 at the bound), and 6 nodes up to
     SIX_NODE_ANGLE no more (both sides of it are tried)."""
     hs, ph, step, rows = taylor_case(name, p)
     m, nk, f = ph.sizes[p], hs.modes + 1, rows.shape[0] - 3

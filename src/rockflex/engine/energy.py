@@ -64,9 +64,9 @@ def ramp_gauss_error(n, z):
     substep's terms, the one whose coefficients fall off slowest (:data:`TAYLOR_REACH`). The
     rule's remainder ``f⁽²ⁿ⁾(ξ) (n!)⁴/((2n+1) ((2n)!)³)`` with the leading term of f = p²,
     ``4 z²ⁿ⁻⁴ (4ⁿ − 2 − 4n) s²ⁿ/(2n)!`` (the sum of ``1/(j! l!)`` over j + l = 2n, j, l ≥ 2), over
-    ``∫p² ≈ 1/5``. Computed in 50 digits (mpmath), the error is at most 1.6× this estimate for
-    5, 6 and 8 nodes at z ≤ 1, and at most 1.1× it at SIX_NODE_ANGLE for complex z of any
-    phase (benchmarks/RESULTS-engine.md)."""
+    ``∫p² ≈ 1/5``. Computed in 50 digits (``benchmarks/gauss_nodes.py``), the error is at most
+    1.6× this estimate for 4, 5, 6 and 8 nodes at z ≤ 1 (real z the worst), and at most 1.1× it
+    at SIX_NODE_ANGLE for complex z of six phases from 0 to 3.1 rad."""
     return (20.0 * z ** (2 * n - 4) * (4 ** n - 2 - 4 * n) * math.factorial(n) ** 4
             / ((2 * n + 1) * math.factorial(2 * n) ** 3))
 
