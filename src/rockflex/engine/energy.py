@@ -23,7 +23,7 @@ from .propagation import advance, dot_re, pivot_term
 from .records import TAYLOR_MAX, WORK_DAMPING, WORK_GROSS, WORK_INPUT
 
 __all__ = ["GAUSS_4", "GAUSS_6", "GAUSS_8", "QUADRATURE_ANGLES", "TAYLOR_ANGLE", "TAYLOR_REACH",
-           "SIX_NODE_ANGLE", "ramp_gauss_error", "taylor_work", "taylor_order",
+           "SIX_NODE_ANGLE", "ramp_gauss_error", "taylor_work", "node_damping", "taylor_order",
            "energy_quadrature", "node_power", "block_work", "impact_loss", "add_work"]
 
 
@@ -57,7 +57,6 @@ terms (index K): beyond the constant and the ramp's first terms, the coefficient
 assert TAYLOR_REACH[TAYLOR_MAX] >= 0.5 * TAYLOR_ANGLE
 
 
-
 def ramp_gauss_error(n, z):
     """The relative error of n Gauss–Legendre nodes on ``∫₀¹ p(s)² ds`` for the response to a
     ramp over a turn z = |λτ|, ``p(s) = 2(e^{zs} − 1 − zs)/z² = Σ_{j≥2} 2 zʲ⁻² sʲ/j!``: of a
@@ -83,7 +82,7 @@ _NODE_POWERS = np.array([(0.5 * (1.0 + GAUSS_8[0])) ** j for j in range(TAYLOR_M
 _NODE_WEIGHTS_6 = 0.5 * GAUSS_6[1]
 _NODE_POWERS_6 = np.array([(0.5 * (1.0 + GAUSS_6[0])) ** j for j in range(TAYLOR_MAX + 1)])
 """The 8 (and 6) Gauss–Legendre weights on (0, 1) and the powers sʲ of their nodes,
-(TAYLOR_MAX+1, 8): a velocity's value at node g is ``Σ_j α_j s_gʲ``."""
+(TAYLOR_MAX+1, 8) and (TAYLOR_MAX+1, 6): a velocity's value at node g is ``Σ_j α_j s_gʲ``."""
 
 
 @njit(cache=True, fastmath={"contract"})
@@ -137,38 +136,40 @@ def taylor_work(rows, damp, flat, n, sgn, tau, uc, slope, lam_max, scratch):
     w_in = 0.0
     for j in range(k1):
         w_in += out[j * nk] * pw[j + 1] * (uc * _INVERSE[j + 1] + slope * tau * _INVERSE[j + 2])
-    w_d = 0.0
     if 2.0 * lam_max * tau <= SIX_NODE_ANGLE:          # a short substep: 6 nodes do
-        w = _NODE_WEIGHTS_6
-        for i in range(1, nk):
-            v0 = v1 = v2 = v3 = v4 = v5 = 0.0
-            for j in range(k1):
-                a, s = out[j * nk + i] * pw[j], _NODE_POWERS_6[j]
-                v0 += a * s[0]
-                v1 += a * s[1]
-                v2 += a * s[2]
-                v3 += a * s[3]
-                v4 += a * s[4]
-                v5 += a * s[5]
-            w_d += damp[i] * (w[0] * v0 * v0 + w[1] * v1 * v1 + w[2] * v2 * v2 + w[3] * v3 * v3
-                              + w[4] * v4 * v4 + w[5] * v5 * v5)
-        return -w_in, tau * w_d, abs(w_in)
-    w = _NODE_WEIGHTS
-    for i in range(1, nk):                             # θ̇ (i = 0) has no damping
-        v0 = v1 = v2 = v3 = v4 = v5 = v6 = v7 = 0.0    # the velocity at the 8 nodes
+        w_d = node_damping(out, pw, damp, nk, k1, _NODE_WEIGHTS_6, _NODE_POWERS_6, True)
+    else:
+        w_d = node_damping(out, pw, damp, nk, k1, _NODE_WEIGHTS, _NODE_POWERS, False)
+    return -w_in, tau * w_d, abs(w_in)
+
+
+@njit(cache=True, fastmath={"contract"}, inline="always")
+def node_damping(out, pw, damp, nk, k1, w, S, six):
+    """:func:`taylor_work`'s ``Σ_i c_i Σ_g w_g (Σ_j α_ij s_gʲ)²`` from the coefficients ``out``
+    and the powers τʲ ``pw``, by the 8 nodes of weights w and powers S, or the first 6 of
+    theirs (``six``, a constant where it is inlined: the two last sums are left out). Each
+    node's sum is a register of its own; θ̇ (i = 0) has no damping."""
+    w_d = 0.0
+    for i in range(1, nk):
+        v0 = v1 = v2 = v3 = v4 = v5 = v6 = v7 = 0.0    # the velocity at the nodes
         for j in range(k1):
-            a, s = out[j * nk + i] * pw[j], _NODE_POWERS[j]
+            a, s = out[j * nk + i] * pw[j], S[j]
             v0 += a * s[0]
             v1 += a * s[1]
             v2 += a * s[2]
             v3 += a * s[3]
             v4 += a * s[4]
             v5 += a * s[5]
-            v6 += a * s[6]
-            v7 += a * s[7]
-        w_d += damp[i] * (w[0] * v0 * v0 + w[1] * v1 * v1 + w[2] * v2 * v2 + w[3] * v3 * v3
-                          + w[4] * v4 * v4 + w[5] * v5 * v5 + w[6] * v6 * v6 + w[7] * v7 * v7)
-    return -w_in, tau * w_d, abs(w_in)
+            if not six:
+                v6 += a * s[6]
+                v7 += a * s[7]
+        x = (w[0] * v0 * v0 + w[1] * v1 * v1 + w[2] * v2 * v2 + w[3] * v3 * v3 + w[4] * v4 * v4
+             + w[5] * v5 * v5)
+        if not six:
+            x = x + w[6] * v6 * v6
+            x = x + w[7] * v7 * v7
+        w_d += damp[i] * x
+    return w_d
 
 
 @njit(cache=True, inline="always")
