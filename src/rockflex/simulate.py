@@ -475,7 +475,7 @@ def run_hybrid(hs: HybridSystem, record: Record, *, model: str = "surrogate", se
     tail, decided_by = 0.0, None
     # ``first``: the record's run already made (a sweep's batch, continued here by its tail);
     # a series kept under the free-motion rule has room for its first tail (no copy to join it)
-    spare = int(math.ceil(overturning_rule.first_tail(hs) / h0)) if series and rule == "free-motion" else 0
+    spare = _tail_samples(overturning_rule.first_tail(hs), h0) if series and rule == "free-motion" else 0
     out = _integrate(hs, t, a, h0, series, energy, theta_bound, lift, spare=spare) if first is None else first
     if rule == "free-motion":
         out, record, t, tail, decided_by = _free_motion_tail(hs, record, t, a, h0, series, energy,
@@ -792,7 +792,7 @@ def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, o
             break
         tail = tail_next
         tail_next *= 2.0
-        total = int(math.ceil(tail / h0))
+        total = _tail_samples(tail, h0)
         piece_t = t[-1] + np.arange(done, total + 1) * h0    # from the last sample done
         piece_a = np.zeros(piece_t.size)
         piece_a[0] = a[-1] if done == 0 else 0.0
@@ -811,6 +811,12 @@ def _free_motion_tail(hs, record, t, a, h0, series, energy, theta_bound, lift, o
         t = tt
         out = _joined(parts, inside)
     return out, record, t, tail, decided_by
+
+
+def _tail_samples(tail, h0):
+    """The samples a tail of zero input ``tail`` [s] long adds to a record of step h0 (a kept
+    series has room for the first tail's, :func:`run_hybrid`)."""
+    return int(math.ceil(tail / h0))
 
 
 def _joined(parts, inside=0):
